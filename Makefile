@@ -1,0 +1,30 @@
+# The workspace's entry points. Each target sets up .venv and builds first (idempotent).
+SHELL := /bin/bash
+WS := . scripts/ros_env.sh &&
+DURATION ?= 20
+# make report RUN=runs/<stamp>
+RUN ?=
+
+.PHONY: setup test demo bench lint report clean
+
+setup:
+	@scripts/setup_env.sh
+
+test: setup
+	$(WS) ruff check src test benchmarks urdf
+	$(WS) python -m pytest test -q
+
+demo: setup
+	$(WS) bringup --lockstep --duration $(DURATION) --demo
+
+bench: setup
+	@$(WS) for b in benchmarks/bench_*.py; do python "$$b"; done
+
+lint: setup
+	$(WS) ruff check src test benchmarks urdf
+
+report: setup
+	$(WS) report $(RUN)
+
+clean:
+	rm -rf build install log
