@@ -111,7 +111,9 @@ def _mirror(side, v):
 def _leg(side, links, joints):
     s = side
     lo = s.lower()
-    m = (lambda x, y, z: (x, _mirror(side, y), z))
+    def m(x, y, z):
+        return (x, _mirror(side, y), z)
+
     # Right-side inertia products ixy, iyz change sign under the y mirror.
     def inert(mass, com, i):
         ixx, ixy, ixz, iyy, iyz, izz = i
@@ -188,7 +190,9 @@ def _leg(side, links, joints):
 def _arm(side, links, joints):
     s = side
     lo = s.lower()
-    m = (lambda x, y, z: (x, _mirror(side, y), z))
+    def m(x, y, z):
+        return (x, _mirror(side, y), z)
+
 
     def inert(mass, com, i_left, i_right=None):
         return Inertial(mass, m(*com), i_left if side == "L" or i_right is None else i_right)

@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 PACKAGE = "nao_locomotion"
@@ -18,7 +16,10 @@ setup(
     zip_safe=False,
     maintainer="nao_mpc_ros maintainers",
     maintainer_email="maintainers@nao-mpc.dev",
-    description="ROS-free core of the NAO walking stack: model, dynamics, centroidal MPC, gait, estimator, MuJoCo simulation.",
+    description=(
+        "ROS-free core of the NAO walking stack: model, dynamics, centroidal MPC, gait, "
+        "estimator, MuJoCo simulation."
+    ),
     license="BSD-3-Clause",
     entry_points={
         "console_scripts": [

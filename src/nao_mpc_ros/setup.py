@@ -18,10 +18,20 @@ setup(
     zip_safe=False,
     maintainer="nao_mpc_ros maintainers",
     maintainer_email="maintainers@nao-mpc.dev",
-    description="ROS 2 nodes of the NAO centroidal-MPC walking stack: estimator, gait scheduler, MPC, teleop, recorder, player, report, bringup.",
+    description=(
+        "ROS 2 nodes of the NAO centroidal-MPC walking stack: estimator, gait scheduler, "
+        "MPC, teleop, recorder, player, report, bringup."
+    ),
     license="BSD-3-Clause",
     entry_points={
         "console_scripts": [
+            "state_estimator = nao_mpc_ros.state_estimator_node:main",
+            "gait_scheduler = nao_mpc_ros.gait_scheduler_node:main",
+            "centroidal_mpc = nao_mpc_ros.centroidal_mpc_node:main",
+            "teleop_keyboard = nao_mpc_ros.teleop_keyboard:main",
+            "recorder = nao_mpc_ros.recorder_node:main",
+            "player = nao_mpc_ros.player_node:main",
+            "report = nao_mpc_ros.report:main",
             "bringup = nao_mpc_ros.bringup:main"
         ],
     },

@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 PACKAGE = "nao_ros_common"
@@ -16,7 +14,10 @@ setup(
     zip_safe=False,
     maintainer="nao_mpc_ros maintainers",
     maintainer_email="maintainers@nao-mpc.dev",
-    description="ROS 2 helpers shared by the NAO stack's nodes: parameter schemas, QoS, message conversions, node runner.",
+    description=(
+        "ROS 2 helpers shared by the NAO stack's nodes: parameter schemas, QoS, message "
+        "conversions, node runner."
+    ),
     license="BSD-3-Clause",
     entry_points={
         "console_scripts": [

@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 PACKAGE = "nao_sim_bridge"
@@ -16,7 +14,10 @@ setup(
     zip_safe=False,
     maintainer="nao_mpc_ros maintainers",
     maintainer_email="maintainers@nao-mpc.dev",
-    description="MuJoCo-simulated NAO as a ROS 2 node: sensors, clock, low-level torque and position control, lockstep pacing.",
+    description=(
+        "MuJoCo-simulated NAO as a ROS 2 node: sensors, clock, low-level torque and "
+        "position control, lockstep pacing."
+    ),
     license="BSD-3-Clause",
     entry_points={
         "console_scripts": [

@@ -1,0 +1,26 @@
+"""QoS profiles of the stack's topics (see the README's topic table)."""
+
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_sensor_data,
+)
+
+#: /clock: best effort, depth 1, as rosgraph consumers subscribe to it.
+CLOCK = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                   history=HistoryPolicy.KEEP_LAST)
+#: High-rate sensor streams (joint states, IMU, foot wrenches, ground truth): reliable,
+#: so the recorder and lockstep consumers lose nothing on loopback.
+SENSOR = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
+                    history=HistoryPolicy.KEEP_LAST)
+#: Commands and plans: reliable, latest few.
+COMMAND = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
+                     history=HistoryPolicy.KEEP_LAST)
+#: Latched state (robot description, fallen flag): late joiners get the last value.
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                     history=HistoryPolicy.KEEP_LAST)
+
+__all__ = ["CLOCK", "COMMAND", "LATCHED", "SENSOR", "qos_profile_sensor_data"]
