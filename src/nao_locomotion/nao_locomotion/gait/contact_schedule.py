@@ -1,0 +1,55 @@
+"""The contact schedule over an MPC horizon: what the gait scheduler hands the MPC.
+
+Feet are ordered as ``SOLE_FRAMES`` (left, right). Node k of the horizon sits at time
+``t0 + k * dt``. On ``/gait/contact_schedule`` (trajectory_msgs/JointTrajectory) a
+schedule is one point per node: ``positions`` = contact flags, ``velocities`` = swing
+z-velocity reference, ``effort`` = swing progress; ``header.stamp`` = ``t0``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ContactSchedule:
+    """Contact flags and swing references at the nodes of a horizon.
+
+    Attributes:
+        t0: time of node 0 (s, the clock in use).
+        dt: node spacing (s).
+        contact: (N+1, 2) flags, 1.0 = the sole is in stance, 0.0 = swing.
+        swing_vz: (N+1, 2) reference z-velocity of a swinging sole (m/s, world z; 0 in stance).
+        swing_progress: (N+1, 2) fraction of the current swing elapsed at the node
+            (0 at lift-off, 1 at touchdown; 0 in stance).
+    """
+
+    t0: float
+    dt: float
+    contact: np.ndarray
+    swing_vz: np.ndarray
+    swing_progress: np.ndarray
+
+    def __post_init__(self):
+        shape = np.shape(self.contact)
+        if len(shape) != 2 or shape[1] != 2 or shape[0] < 2:
+            raise ValueError(f"contact must be (N+1, 2) with N >= 1, got {shape}")
+        for name in ("swing_vz", "swing_progress"):
+            if np.shape(getattr(self, name)) != shape:
+                raise ValueError(f"{name} must have the shape of contact {shape}")
+        if not self.dt > 0.0:
+            raise ValueError(f"dt must be positive, got {self.dt}")
+
+    @property
+    def horizon(self) -> int:
+        """Number of intervals N."""
+        return self.contact.shape[0] - 1
+
+    @classmethod
+    def standing(cls, t0: float, dt: float, horizon: int) -> ContactSchedule:
+        """Both soles in stance at every node."""
+        ones = np.ones((horizon + 1, 2))
+        zeros = np.zeros((horizon + 1, 2))
+        return cls(t0, dt, ones, zeros, zeros.copy())
