@@ -1,0 +1,178 @@
+"""``bringup``: start the NAO stack's nodes as separate processes and supervise them.
+
+Each node runs as its own process with its YAML from ``config/``; its output is
+prefixed with its name. Everything stops on Ctrl-C, after ``--duration`` seconds of
+sim time, or as soon as one node exits. The run is recorded to ``runs/<UTC stamp>/``
+unless ``--no-record``. ``--profile NAME`` publishes a scripted ``/cmd_vel``; ``--demo``
+is ``--profile demo`` plus a report of the recorded run.
+
+The bringup process itself is a small rclpy node on sim time: it watches ``/clock``
+and ``/sim/fallen`` and publishes the scripted command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import pathlib
+import sys
+import time
+
+import rclpy
+from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+from geometry_msgs.msg import Twist
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool
+
+from nao_mpc_ros.command_profile import PROFILES, CommandProfile
+from nao_mpc_ros.process_group import ProcessGroup, ProcessSpec
+from nao_ros_common import qos
+
+#: (package, executable) of the closed-loop stack, in start order.
+STACK = (
+    ("nao_sim_bridge", "mujoco_sim"),
+    ("nao_mpc_ros", "state_estimator"),
+    ("nao_mpc_ros", "gait_scheduler"),
+    ("nao_mpc_ros", "centroidal_mpc"),
+)
+SIM_ONLY = STACK[:1]
+#: Stop order: the controller first (the simulator's watchdog then holds the robot),
+#: the recorder last so it sees everything.
+STOP_ORDER = ["centroidal_mpc", "gait_scheduler", "state_estimator", "mujoco_sim", "recorder"]
+
+
+def config_dir() -> pathlib.Path:
+    try:
+        return pathlib.Path(get_package_share_directory("nao_mpc_ros")) / "config"
+    except PackageNotFoundError:
+        return pathlib.Path(__file__).resolve().parents[3] / "config"
+
+
+def executable_path(package: str, name: str) -> str:
+    try:
+        prefix = pathlib.Path(get_package_share_directory(package)).parents[1]
+    except PackageNotFoundError as exc:
+        raise SystemExit(f"bringup: package {package} not found; source install/setup.bash") \
+            from exc
+    return str(prefix / "lib" / package / name)
+
+
+def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
+              extra: list[str]) -> ProcessSpec:
+    args = ["--ros-args"]
+    yaml_file = configs / f"{name}.yaml"
+    if yaml_file.exists():
+        args += ["--params-file", str(yaml_file)]
+    if name == "mujoco_sim":
+        args += ["-p", f"pacing:={'lockstep' if lockstep else 'realtime'}"]
+    else:
+        args += ["-p", "use_sim_time:=true"]
+    return ProcessSpec(name, [executable_path(package, name), *args, *extra])
+
+
+def recorder_spec(bag_dir: pathlib.Path, configs: pathlib.Path) -> ProcessSpec:
+    args = ["--ros-args", "-p", "use_sim_time:=true", "-p", f"output_dir:={bag_dir}"]
+    yaml_file = configs / "recorder.yaml"
+    if yaml_file.exists():
+        args[1:1] = ["--params-file", str(yaml_file)]
+    return ProcessSpec("recorder", [executable_path("nao_mpc_ros", "recorder"), *args])
+
+
+class Supervisor(Node):
+    """Watches sim time and falls; publishes the scripted command at 20 Hz of sim time."""
+
+    def __init__(self, profile: CommandProfile | None):
+        super().__init__("bringup", parameter_overrides=[
+            Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        self.sim_time = 0.0
+        self.fallen = False
+        self._profile = profile
+        self.create_subscription(Clock, "/clock", self._on_clock, qos.CLOCK)
+        self.create_subscription(Bool, "/sim/fallen", self._on_fallen, qos.LATCHED)
+        if profile is not None:
+            self._cmd = self.create_publisher(Twist, "/cmd_vel", qos.COMMAND)
+            self.create_timer(0.05, self._publish_command)
+
+    def _on_clock(self, msg: Clock) -> None:
+        self.sim_time = msg.clock.sec + 1e-9 * msg.clock.nanosec
+
+    def _on_fallen(self, msg: Bool) -> None:
+        if msg.data and not self.fallen:
+            self.get_logger().error(f"the robot fell at t = {self.sim_time:.2f} s")
+        self.fallen = msg.data
+
+    def _publish_command(self) -> None:
+        vx, vy, wz = self._profile.at(self.sim_time)
+        msg = Twist()
+        msg.linear.x, msg.linear.y, msg.angular.z = vx, vy, wz
+        self._cmd.publish(msg)
+
+
+def parse_args(argv: list[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="bringup", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--lockstep", action="store_true",
+                        help="simulator waits for the controller each control period")
+    parser.add_argument("--duration", type=float, default=0.0,
+                        help="stop after this many seconds of sim time (0 = until Ctrl-C)")
+    parser.add_argument("--record", type=pathlib.Path, default=None,
+                        help="bag directory (default runs/<UTC stamp>)")
+    parser.add_argument("--no-record", action="store_true", help="do not record the run")
+    parser.add_argument("--sim-only", action="store_true",
+                        help="start the simulator alone, standing on position hold")
+    parser.add_argument("--profile", choices=sorted(PROFILES), default=None,
+                        help="publish a scripted /cmd_vel profile")
+    parser.add_argument("--demo", action="store_true",
+                        help="--profile demo, then write the run's report")
+    parser.add_argument("--config-dir", type=pathlib.Path, default=None)
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    configs = args.config_dir or config_dir()
+    profile_name = "demo" if args.demo else args.profile
+    nodes = SIM_ONLY if args.sim_only else STACK
+    specs = [node_spec(pkg, name, configs, args.lockstep, []) for pkg, name in nodes]
+    bag_dir = None
+    if not args.no_record:
+        stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%SZ")
+        bag_dir = args.record or pathlib.Path(os.getcwd()) / "runs" / stamp
+        bag_dir.parent.mkdir(parents=True, exist_ok=True)
+        specs.insert(0, recorder_spec(bag_dir, configs))
+    group = ProcessGroup(specs)
+    rclpy.init(args=[])
+    supervisor = Supervisor(PROFILES[profile_name] if profile_name else None)
+    status = 0
+    try:
+        group.start()
+        while True:
+            rclpy.spin_once(supervisor, timeout_sec=0.1)
+            dead = group.first_exited()
+            if dead is not None:
+                status = 0 if dead.returncode == 0 else 1
+                supervisor.get_logger().error(
+                    f"{dead.spec.name} exited with status {dead.returncode}; stopping all")
+                break
+            if args.duration > 0.0 and supervisor.sim_time >= args.duration:
+                supervisor.get_logger().info(f"{args.duration:.1f} s of sim time done")
+                break
+    except KeyboardInterrupt:
+        pass
+    finally:
+        codes = group.stop(STOP_ORDER)
+        fell = supervisor.fallen
+        supervisor.destroy_node()
+        rclpy.try_shutdown()
+    print(f"[bringup] exit codes: {codes}; fallen: {fell}; bag: {bag_dir}")
+    if args.demo and bag_dir is not None:
+        time.sleep(0.5)
+        return os.spawnv(os.P_WAIT, executable_path("nao_mpc_ros", "report"),
+                         ["report", str(bag_dir)]) or status
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
