@@ -33,7 +33,7 @@ def test_output_is_prefixed_and_sigint_stops_cleanly():
     group = ProcessGroup([ProcessSpec("a", [sys.executable, "-c", WAITER]),
                           ProcessSpec("b", [sys.executable, "-c", WAITER])], out=out)
     group.start()
-    assert _wait_until(lambda: out.getvalue().count("ready") == 2)
+    assert _wait_until(lambda: "[a] ready" in out.getvalue() and "[b] ready" in out.getvalue())
     codes = group.stop(["b"])
     assert codes == {"a": 0, "b": 0}
     text = out.getvalue()
@@ -47,6 +47,7 @@ def test_a_dying_process_is_reported_and_the_rest_are_stopped():
                           ProcessSpec("crash", [sys.executable, "-c", "raise SystemExit(3)"])],
                          out=out)
     group.start()
+    assert _wait_until(lambda: "[waiter] ready" in out.getvalue())
     assert _wait_until(lambda: group.first_exited() is not None)
     assert group.first_exited().spec.name == "crash"
     codes = group.stop()
