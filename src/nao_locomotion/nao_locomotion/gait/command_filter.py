@@ -1,0 +1,132 @@
+"""The velocity command filter: what a `/cmd_vel` request becomes before the gait uses it.
+
+A request (vx, vy forward/left in m/s, wz yaw rate in rad/s, all in the torso's heading
+frame) is refused whole when any component is NaN or infinite, otherwise clamped
+component-wise to the robot's limits. The filtered command then moves toward the
+request at bounded acceleration (separate, usually larger, deceleration limits so a stop
+is quick), which gives the speed ramp the walk needs to start.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nao_locomotion.parameters import Param
+
+#: Parameters of the command filter (names are the gait scheduler node's).
+COMMAND_FILTER_SCHEMA: tuple[Param, ...] = (
+    Param("max_forward_speed", 0.3, "m/s", "largest forward speed vx", 0.0, 1.0),
+    Param("max_backward_speed", 0.15, "m/s", "largest backward speed -vx", 0.0, 1.0),
+    Param("max_lateral_speed", 0.1, "m/s", "largest sideways speed |vy|", 0.0, 1.0),
+    Param("max_yaw_rate", 0.5, "rad/s", "largest turning rate |wz|", 0.0, 3.0),
+    Param("max_linear_acceleration", 0.2, "m/s^2",
+          "acceleration limit of vx and vy when speeding up (0.2: 1 s ramp to 0.2 m/s)",
+          0.01, 10.0),
+    Param("max_linear_deceleration", 0.5, "m/s^2",
+          "acceleration limit of vx and vy when slowing down", 0.01, 10.0),
+    Param("max_yaw_acceleration", 0.5, "rad/s^2",
+          "acceleration limit of wz (speeding up and slowing down)", 0.01, 20.0),
+    Param("command_timeout", 0.0, "s",
+          "a request older than this is replaced by zero (0 disables: teleops publish "
+          "only on key presses)", 0.0, 60.0),
+)
+
+
+@dataclass(frozen=True)
+class VelocityCommand:
+    """A planar base velocity: vx, vy (m/s) and wz (rad/s) in the heading frame."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+
+    def as_array(self) -> np.ndarray:
+        return np.array([self.vx, self.vy, self.wz])
+
+    def is_zero(self, deadband: float = 1e-3) -> bool:
+        """True when every component is within ``deadband`` (m/s or rad/s) of zero."""
+        return bool(np.all(np.abs(self.as_array()) <= deadband))
+
+
+@dataclass(frozen=True)
+class FilteredCommand:
+    """The filter's output at one instant.
+
+    Attributes:
+        command: the acceleration-limited command the gait and MPC should follow.
+        target: the accepted (clamped) request the filter is moving toward.
+    """
+
+    command: VelocityCommand
+    target: VelocityCommand
+
+
+@dataclass(frozen=True)
+class RequestVerdict:
+    """What happened to one request: accepted as is, clamped, or refused (with why)."""
+
+    accepted: bool
+    clamped: bool
+    reason: str = ""
+
+
+class VelocityCommandFilter:
+    """Refuse non-finite requests, clamp to limits, rate-limit toward the request.
+
+    ``request(...)`` records a new target; ``step(t)`` advances the filtered command to
+    time ``t`` (s, the clock in use) and returns it.
+    """
+
+    def __init__(self, params: dict):
+        self._p = dict(params)
+        self.reset()
+
+    def reset(self) -> None:
+        self._target = np.zeros(3)
+        self._command = np.zeros(3)
+        self._t_last: float | None = None
+        self._t_request: float | None = None
+
+    def request(self, vx: float, vy: float, wz: float, t: float) -> RequestVerdict:
+        """Take a new request at time ``t`` (s); non-finite requests are refused whole."""
+        raw = np.array([vx, vy, wz], dtype=float)
+        if not np.all(np.isfinite(raw)):
+            return RequestVerdict(False, False,
+                                  f"refused non-finite velocity request {raw.tolist()}")
+        p = self._p
+        low = np.array([-p["max_backward_speed"], -p["max_lateral_speed"], -p["max_yaw_rate"]])
+        high = np.array([p["max_forward_speed"], p["max_lateral_speed"], p["max_yaw_rate"]])
+        clipped = np.clip(raw, low, high)
+        self._target = clipped
+        self._t_request = t
+        if np.array_equal(clipped, raw):
+            return RequestVerdict(True, False)
+        return RequestVerdict(True, True, f"clamped velocity request {raw.tolist()} to "
+                                          f"{clipped.tolist()} (limits {low.tolist()}"
+                                          f"..{high.tolist()})")
+
+    def step(self, t: float) -> FilteredCommand:
+        """Advance the rate-limited command to time ``t`` (s) and return it.
+
+        A time earlier than the previous step (a clock reset) restarts from rest.
+        """
+        if self._t_last is not None and t < self._t_last:
+            self.reset()
+        dt = 0.0 if self._t_last is None else t - self._t_last
+        self._t_last = t
+        timeout = self._p["command_timeout"]
+        if timeout > 0.0 and self._t_request is not None and t - self._t_request > timeout:
+            self._target = np.zeros(3)
+        p = self._p
+        delta = self._target - self._command
+        speeding_up = np.abs(self._target) > np.abs(self._command)
+        same_sign = np.sign(self._target) * np.sign(self._command) >= 0.0
+        lin_limit = np.where(speeding_up[:2] & same_sign[:2], p["max_linear_acceleration"],
+                             p["max_linear_deceleration"])
+        limit = np.append(lin_limit, p["max_yaw_acceleration"]) * dt
+        self._command = self._command + np.clip(delta, -limit, limit)
+        return FilteredCommand(VelocityCommand(*map(float, self._command)),
+                               VelocityCommand(*map(float, self._target)))
+

@@ -1,0 +1,260 @@
+"""The gait scheduler: which sole is in stance when, over the MPC horizon.
+
+A walk alternates double support (both soles loaded) and single support (one sole
+swinging). The scheduler is a small state machine driven by time and the filtered
+velocity command:
+
+* standing: both soles in stance for as long as the request is zero;
+* start: a request becomes non-zero -> a weight-shift double support
+  (``start_double_support_duration``), then the first swing, with the foot on the side
+  of the motion (left first for leftward or counter-clockwise requests, else right for
+  rightward/clockwise, else left);
+* walking: swing, double support, swing of the other sole, ...;
+* stop: the request returns to zero -> the swing in progress finishes, then
+  ``closing_steps`` more steps bring the feet together, then standing. A stop requested
+  during the start's weight shift goes straight back to standing.
+
+Measured contact (from the estimator) adapts the timing: a touchdown after
+``touchdown_min_progress`` of the swing ends it early (stance now, everything after it
+re-planned); a sole still in the air at the nominal touchdown keeps swinging, descending
+at ``late_descent_speed``, for at most ``max_swing_extension``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from nao_locomotion.gait.command_filter import FilteredCommand
+from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.gait.swing_profile import SwingProfile
+from nao_locomotion.parameters import Param
+
+LEFT, RIGHT = 0, 1
+#: Time tolerance (s): phase boundaries computed by sums of durations meet clock ticks.
+_EPS = 1e-9
+
+#: Parameters of the gait timing and horizon (names are the gait scheduler node's).
+GAIT_SCHEMA: tuple[Param, ...] = (
+    Param("swing_duration", 0.3, "s", "single-support (swing) duration of a step", 0.1, 2.0),
+    Param("double_support_duration", 0.1, "s", "double support between two swings",
+          0.02, 2.0),
+    Param("start_double_support_duration", 0.3, "s",
+          "double support that shifts the weight before the first swing of a start",
+          0.02, 5.0),
+    Param("swing_height", 0.02, "m", "apex height of the swing sole above the floor",
+          0.0, 0.1),
+    Param("touchdown_speed", 0.0, "m/s", "downward sole speed at nominal touchdown",
+          0.0, 1.0),
+    Param("closing_steps", 1, "", "steps taken after a stop request to bring the feet "
+          "together, after the swing in progress", 0, 4),
+    Param("step_in_place", False, "", "keep stepping when the command is zero", None, None),
+    Param("standing_deadband", 1e-3, "m/s, rad/s",
+          "a requested velocity within this of zero counts as standing", 0.0, 0.1),
+    Param("touchdown_min_progress", 0.6, "",
+          "fraction of a swing after which a measured contact ends it early", 0.0, 1.0),
+    Param("max_swing_extension", 0.05, "s",
+          "longest a swing waits past its nominal end for a measured touchdown", 0.0, 0.5),
+    Param("late_descent_speed", 0.05, "m/s",
+          "downward speed reference of a sole swinging past its nominal end", 0.0, 1.0),
+    Param("horizon_nodes", 25, "", "number of MPC horizon intervals N", 1, 500),
+    Param("horizon_dt", 0.02, "s", "spacing of the MPC horizon nodes", 0.001, 0.5),
+)
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One gait phase on the clock's timeline, [start, end) in s.
+
+    ``kind`` is "stand" (no end), "double_support" or "swing"; ``swing_foot`` is
+    LEFT/RIGHT for a swing, else -1. ``nominal_end`` is a swing's planned touchdown
+    (its end may be earlier, after an early touchdown, or later, while a late one waits);
+    ``extended`` marks a swing waiting past it, ``touched_down`` one ended by contact.
+    """
+
+    kind: str
+    start: float
+    end: float
+    swing_foot: int = -1
+    nominal_end: float = math.inf
+    extended: bool = False
+    touched_down: bool = False
+
+
+@dataclass(frozen=True)
+class GaitObservation:
+    """What the scheduler reads each step.
+
+    Attributes:
+        command: the filtered velocity command (its target decides walk or stand).
+        measured_contact: per sole (left, right), True when the estimator sees the sole
+            loaded; None when no measurement is available (then timing is nominal).
+    """
+
+    command: FilteredCommand
+    measured_contact: tuple[bool, bool] | None = None
+
+
+class GaitScheduler:
+    """Turns time and the command into a ContactSchedule over the MPC horizon."""
+
+    def __init__(self, params: dict):
+        self._p = dict(params)
+        self.profile = SwingProfile(self._p["swing_height"], self._p["swing_duration"],
+                                    self._p["touchdown_speed"])
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to standing, forgetting time."""
+        self.mode = "standing"
+        self.current = Phase("stand", -math.inf, math.inf)
+        self._next_foot = LEFT
+        self._closing_left = 0
+        self._steps_taken = 0
+        self._t_last: float | None = None
+        self.touchdowns: list[tuple[int, float, str]] = []
+
+    # -- public API ------------------------------------------------------------------
+
+    def step(self, observation: GaitObservation, t: float) -> ContactSchedule:
+        """Advance to time ``t`` (s) and return the schedule of the horizon from ``t``."""
+        if self._t_last is not None and t < self._t_last:
+            self.reset()
+        self._t_last = t
+        self._advance(t, observation.measured_contact)
+        self._update_mode(observation.command, t)
+        self._advance(t, observation.measured_contact)
+        return self._sample(t)
+
+    def touchdown(self, foot: int, t: float) -> bool:
+        """Report a measured touchdown of ``foot`` at ``t`` (s).
+
+        Ends the current swing of that foot (and re-plans what follows) when the swing
+        is past ``touchdown_min_progress``; returns whether it did.
+        """
+        cur = self.current
+        if cur.kind != "swing" or cur.swing_foot != foot:
+            return False
+        if self.progress(t) < self._p["touchdown_min_progress"]:
+            return False
+        kind = ("early" if t + _EPS < cur.nominal_end else "late" if t - _EPS > cur.nominal_end
+                else "nominal")
+        self.touchdowns.append((foot, t, kind))
+        self.current = replace(cur, end=t, touched_down=True)
+        return True
+
+    def progress(self, t: float) -> float:
+        """Swing progress of the current phase at ``t`` (0 when not swinging)."""
+        cur = self.current
+        if cur.kind != "swing":
+            return 0.0
+        return (t - cur.start) / self._p["swing_duration"]
+
+    def phases(self, until: float) -> list[Phase]:
+        """The current phase and the planned ones up to time ``until`` (s)."""
+        out = [self.current]
+        foot, closing, mode = self._next_foot, self._closing_left, self.mode
+        while out[-1].end <= until + _EPS:
+            last = out[-1]
+            nxt, foot, closing, mode = self._following(last, foot, closing, mode)
+            out.append(nxt)
+        return out
+
+    # -- state machine ---------------------------------------------------------------
+
+    def _walk_requested(self, command: FilteredCommand) -> bool:
+        return self._p["step_in_place"] or not command.target.is_zero(
+            self._p["standing_deadband"])
+
+    def _update_mode(self, command: FilteredCommand, t: float) -> None:
+        walk = self._walk_requested(command)
+        if self.mode == "standing" and walk:
+            self.mode = "walking"
+            self._steps_taken = 0
+            self._next_foot = self._first_foot(command)
+            self.current = Phase("double_support", t,
+                                 t + self._p["start_double_support_duration"])
+        elif self.mode == "walking" and not walk:
+            if self._steps_taken == 0 and self.current.kind == "double_support":
+                self.mode = "standing"
+                self.current = Phase("stand", t, math.inf)
+            else:
+                self.mode = "stopping"
+                self._closing_left = self._p["closing_steps"]
+        elif self.mode == "stopping" and walk:
+            self.mode = "walking"
+
+    def _first_foot(self, command: FilteredCommand) -> int:
+        deadband = self._p["standing_deadband"]
+        target = command.target
+        for value in (target.vy, target.wz):
+            if value > deadband:
+                return LEFT
+            if value < -deadband:
+                return RIGHT
+        return LEFT
+
+    def _advance(self, t: float, measured: tuple[bool, bool] | None) -> None:
+        """Move past every phase that ended by ``t``; apply touchdown rules."""
+        while True:
+            cur = self.current
+            extension = self._p["max_swing_extension"]
+            if cur.kind == "swing" and measured is not None and not cur.touched_down:
+                if measured[cur.swing_foot] and self.touchdown(cur.swing_foot, t):
+                    continue
+                if t + _EPS >= cur.nominal_end and not cur.extended and extension > 0.0:
+                    self.current = replace(cur, end=cur.nominal_end + extension,
+                                           extended=True)
+                    continue
+            if t + _EPS < self.current.end:
+                return
+            ended = self.current
+            if ended.kind == "swing":
+                self._steps_taken += 1
+                if ended.extended and not ended.touched_down:
+                    self.touchdowns.append((ended.swing_foot, ended.end, "forced"))
+            self.current, self._next_foot, self._closing_left, self.mode = self._following(
+                ended, self._next_foot, self._closing_left, self.mode)
+
+    def _following(self, last: Phase, foot: int, closing: int, mode: str
+                   ) -> tuple[Phase, int, int, str]:
+        """The phase after ``last`` and the (next foot, closing steps, mode) after it."""
+        p = self._p
+        t = last.end
+        if last.kind == "swing":
+            foot = 1 - last.swing_foot
+            if mode == "stopping" and closing == 0:
+                return Phase("stand", t, math.inf), foot, 0, "standing"
+            return Phase("double_support", t, t + p["double_support_duration"]), foot, \
+                closing, mode
+        if mode == "stopping":
+            if closing == 0:
+                return Phase("stand", t, math.inf), foot, 0, "standing"
+            closing -= 1
+        end = t + p["swing_duration"]
+        return Phase("swing", t, end, foot, end), foot, closing, mode
+
+    # -- horizon ---------------------------------------------------------------------
+
+    def _sample(self, t: float) -> ContactSchedule:
+        n, dt = self._p["horizon_nodes"], self._p["horizon_dt"]
+        times = t + dt * np.arange(n + 1)
+        phases = self.phases(times[-1])
+        contact = np.ones((n + 1, 2))
+        vz = np.zeros((n + 1, 2))
+        progress = np.zeros((n + 1, 2))
+        starts = np.array([ph.start for ph in phases])
+        index = np.searchsorted(starts, times + _EPS, side="right") - 1
+        for k, (tk, i) in enumerate(zip(times, index, strict=True)):
+            ph = phases[max(i, 0)]
+            if ph.kind != "swing":
+                continue
+            f = ph.swing_foot
+            s = (tk - ph.start) / self._p["swing_duration"]
+            contact[k, f] = 0.0
+            progress[k, f] = min(s, 1.0)
+            vz[k, f] = (float(self.profile.velocity_at(s)) if s <= 1.0
+                        else -self._p["late_descent_speed"])
+        return ContactSchedule(t, dt, contact, vz, progress)

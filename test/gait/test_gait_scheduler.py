@@ -1,0 +1,209 @@
+"""The gait scheduler: phases, start/stop transitions, touchdown events, the horizon."""
+
+import numpy as np
+import pytest
+
+from nao_locomotion.gait import (
+    COMMAND_FILTER_SCHEMA,
+    GAIT_SCHEMA,
+    LEFT,
+    RIGHT,
+    FilteredCommand,
+    GaitObservation,
+    GaitScheduler,
+    SwingProfile,
+    VelocityCommand,
+    VelocityCommandFilter,
+)
+from nao_locomotion.parameters import validate
+
+DT = 0.02
+
+
+def command(vx=0.0, vy=0.0, wz=0.0):
+    target = VelocityCommand(vx, vy, wz)
+    return FilteredCommand(target, target)
+
+
+def make(**overrides):
+    return GaitScheduler(validate(GAIT_SCHEMA, overrides))
+
+
+def run(sched, t0, t1, cmd, measured=None, dt=DT):
+    """Step from t0 to t1; return times and node-0 contact flags."""
+    times, flags = [], []
+    for t in np.arange(t0, t1 - 1e-9, dt):
+        m = measured(t, sched) if callable(measured) else measured
+        sch = sched.step(GaitObservation(cmd, m), float(t))
+        times.append(float(t))
+        flags.append(sch.contact[0].copy())
+    return np.array(times), np.array(flags)
+
+
+def switch_times(times, flags, foot):
+    """Times where the foot's flag changes, with the new value."""
+    f = flags[:, foot]
+    idx = np.nonzero(np.diff(f))[0] + 1
+    return [(round(times[i], 6), f[i]) for i in idx]
+
+
+def test_zero_command_stands_with_both_soles_in_stance():
+    sched = make()
+    sch = sched.step(GaitObservation(command()), 0.0)
+    assert sch.horizon == 25 and sch.dt == pytest.approx(0.02) and sch.t0 == 0.0
+    np.testing.assert_array_equal(sch.contact, np.ones((26, 2)))
+    assert not np.any(sch.swing_vz) and not np.any(sch.swing_progress)
+    _times, flags = run(sched, 0.0, 3.0, command())
+    assert np.all(flags == 1.0) and sched.mode == "standing"
+
+
+def test_start_shifts_weight_then_alternates_swings():
+    sched = make()
+    run(sched, 0.0, 1.0, command())
+    times, flags = run(sched, 1.0, 3.0, command(vx=0.1))
+    # weight shift 0.3 s, left swing 0.3 s, double support 0.1 s, right swing 0.3 s ...
+    assert switch_times(times, flags, LEFT)[:4] == [(1.3, 0.0), (1.6, 1.0), (2.1, 0.0),
+                                                     (2.4, 1.0)]
+    assert switch_times(times, flags, RIGHT)[:2] == [(1.7, 0.0), (2.0, 1.0)]
+    assert not np.any((flags[:, 0] == 0) & (flags[:, 1] == 0))
+
+
+@pytest.mark.parametrize(("cmd", "first"), [
+    (command(vy=0.05), LEFT), (command(vy=-0.05), RIGHT), (command(wz=-0.3), RIGHT),
+    (command(wz=0.3), LEFT), (command(vx=-0.1), LEFT)])
+def test_first_swing_is_on_the_side_of_the_motion(cmd, first):
+    sched = make()
+    times, flags = run(sched, 0.0, 0.5, cmd)
+    swinging = np.nonzero(flags[:, first] == 0)[0]
+    assert swinging.size and times[swinging[0]] == pytest.approx(0.3)
+    assert np.all(flags[:, 1 - first] == 1.0)
+
+
+def test_stop_finishes_the_swing_then_one_closing_step_then_stands():
+    sched = make()
+    run(sched, 0.0, 1.44, command(vx=0.1))
+    # From 0: DS 0..0.3, L 0.3..0.6, DS ..0.7, R 0.7..1.0, DS ..1.1, L 1.1..1.4, DS ..1.5
+    assert sched.current.kind == "double_support" and sched.current.start == pytest.approx(1.4)
+    times, flags = run(sched, 1.44, 3.0, command())
+    assert sched.mode == "standing"
+    # The closing step is the right foot's, 1.5..1.8; then both stay in stance.
+    assert switch_times(times, flags, RIGHT) == [(1.5, 0.0), (1.8, 1.0)]
+    assert switch_times(times, flags, LEFT) == []
+
+    sched = make()
+    run(sched, 0.0, 0.5, command(vx=0.1))  # inside the first (left) swing
+    times, flags = run(sched, 0.5, 2.0, command())
+    assert switch_times(times, flags, LEFT) == [(0.6, 1.0)]
+    assert switch_times(times, flags, RIGHT) == [(0.7, 0.0), (1.0, 1.0)]
+
+
+def test_stop_during_the_weight_shift_returns_to_standing_at_once():
+    sched = make()
+    run(sched, 0.0, 0.2, command(vx=0.1))
+    _times, flags = run(sched, 0.2, 1.5, command())
+    assert np.all(flags == 1.0) and sched.mode == "standing"
+
+
+def test_a_stop_can_be_cancelled_by_a_new_request():
+    sched = make(closing_steps=1)
+    run(sched, 0.0, 0.5, command(vx=0.1))
+    run(sched, 0.5, 0.56, command())
+    assert sched.mode == "stopping"
+    times, flags = run(sched, 0.56, 2.0, command(vx=0.1))
+    assert sched.mode == "walking"
+    assert switch_times(times, flags, LEFT)[:2] == [(0.6, 1.0), (1.1, 0.0)]
+
+
+def test_early_touchdown_ends_the_swing_and_replans():
+    sched = make()
+
+    def measured(t, s):
+        # The left sole lands 0.06 s early (progress 0.8) during its first swing.
+        return (not (0.3 <= t < 0.54), not (0.64 <= t < 0.94))
+
+    times, flags = run(sched, 0.0, 1.5, command(vx=0.1), measured)
+    assert switch_times(times, flags, LEFT)[:2] == [(0.3, 0.0), (0.54, 1.0)]
+    assert switch_times(times, flags, RIGHT)[:2] == [(0.64, 0.0), (0.94, 1.0)]
+    assert sched.touchdowns[0] == (LEFT, pytest.approx(0.54), "early")
+
+
+def test_contact_early_in_a_swing_is_ignored():
+    sched = make()
+    times, flags = run(sched, 0.0, 1.0, command(vx=0.1), (True, True))
+    # With both soles always loaded, swings end at touchdown_min_progress (0.6 * 0.3 s).
+    assert switch_times(times, flags, LEFT)[:2] == [(0.3, 0.0), (0.48, 1.0)]
+
+
+def test_late_touchdown_extends_the_swing_within_its_bound():
+    sched = make(max_swing_extension=0.06)
+
+    def late(t, s):
+        return (not (0.3 <= t < 0.64), True)   # lands 0.04 s late
+
+    times, flags = run(sched, 0.0, 1.2, command(vx=0.1), late)
+    assert switch_times(times, flags, LEFT)[:2] == [(0.3, 0.0), (0.64, 1.0)]
+    assert switch_times(times, flags, RIGHT)[:1] == [(0.74, 0.0)]
+    assert sched.touchdowns[0] == (LEFT, pytest.approx(0.64), "late")
+
+    sched = make(max_swing_extension=0.06)
+    times, flags = run(sched, 0.0, 1.2, command(vx=0.1), lambda t, s: (t < 0.3, True))
+    assert switch_times(times, flags, LEFT)[:2] == [(0.3, 0.0), (0.66, 1.0)]
+    assert sched.touchdowns[0] == (LEFT, pytest.approx(0.66), "forced")
+
+
+def test_extended_swing_descends_at_the_late_speed():
+    sched = make(max_swing_extension=0.06, late_descent_speed=0.05)
+    run(sched, 0.0, 0.62, command(vx=0.1), lambda t, s: (t < 0.3, True))
+    sch = sched.step(GaitObservation(command(vx=0.1), (False, True)), 0.62)
+    assert sch.contact[0, LEFT] == 0.0 and sch.swing_progress[0, LEFT] == 1.0
+    assert sch.swing_vz[0, LEFT] == pytest.approx(-0.05)
+    # The horizon shows the swing until the bound, then stance.
+    assert sch.contact[2, LEFT] == 1.0 and sch.contact[1, LEFT] == 0.0
+
+
+def test_horizon_predicts_what_happens_without_events():
+    sched = make(horizon_nodes=25, horizon_dt=0.02)
+    run(sched, 0.0, 0.5, command(vx=0.1))
+    ahead = sched.step(GaitObservation(command(vx=0.1)), 0.5)
+    _times, flags = run(sched, 0.52, 1.02, command(vx=0.1))
+    np.testing.assert_array_equal(ahead.contact[1:], flags)
+    prof = SwingProfile(0.02, 0.3)
+    s = ahead.swing_progress[:, LEFT]
+    swinging = ahead.contact[:, LEFT] == 0
+    np.testing.assert_allclose(ahead.swing_vz[swinging, LEFT],
+                               prof.velocity_at(s[swinging]), atol=1e-12)
+    assert np.all(ahead.swing_vz[ahead.contact == 1.0] == 0.0)
+
+
+def test_horizon_discretisation_is_a_parameter():
+    sched = make(horizon_nodes=12, horizon_dt=0.04)
+    sched.step(GaitObservation(command(vx=0.1)), 0.0)
+    sch = sched.step(GaitObservation(command(vx=0.1)), 0.2)
+    assert sch.contact.shape == (13, 2) and sch.dt == pytest.approx(0.04)
+    # 0.2 + 0.04 k: the left swing (0.3..0.6) covers nodes k = 3..9 (t = 0.32..0.56).
+    assert list(np.nonzero(sch.contact[:, LEFT] == 0)[0]) == [3, 4, 5, 6, 7, 8, 9]
+
+
+def test_step_in_place_walks_at_zero_command():
+    sched = make(step_in_place=True)
+    times, flags = run(sched, 0.0, 2.0, command())
+    assert switch_times(times, flags, LEFT)[0] == (0.3, 0.0)
+    assert np.sum(flags == 0.0) > 0.5 * flags.size * 0.5
+
+
+def test_filter_and_scheduler_together_clamp_and_ramp():
+    filt = VelocityCommandFilter(validate(COMMAND_FILTER_SCHEMA))
+    sched = make()
+    filt.request(0.5, 0.0, 1.0, 0.0)   # teleop_twist_keyboard's defaults
+    for t in np.arange(0.0, 2.0, DT):
+        out = filt.step(float(t))
+        sched.step(GaitObservation(out), float(t))
+    assert out.command.vx == pytest.approx(0.3) and out.command.wz == pytest.approx(0.5)
+    assert sched.mode == "walking"
+
+
+def test_clock_reset_restarts_standing():
+    sched = make()
+    run(sched, 0.0, 1.0, command(vx=0.1))
+    sch = sched.step(GaitObservation(command()), 0.1)
+    assert np.all(sch.contact == 1.0) and sched.mode == "standing"
