@@ -1,0 +1,113 @@
+"""NAO's foot force sensors (FSR) from MuJoCo contacts, and the sole wrench they give.
+
+Method. Each foot's contacts whose point lies on the sole plane (within
+``SOLE_TOLERANCE`` of it, in the sole frame) are summed into a normal force ``F_z``
+(sole z, clipped at 0: pads measure pressure only) and a centre of pressure ``c``.
+These are distributed over the four FSR positions ``p_i`` (sole frame, x/y) by the
+minimum-norm ``f >= 0`` with ``sum f_i = F_z`` and ``sum f_i p_i = F_z c``. Inside the
+FSR quadrilateral this preserves total force and CoP exactly; outside it (load on the
+toe tip or heel edge, beyond the pads) the CoP reported is the nearest one the pads
+can express, while the total is kept.
+
+What the sole wrench from the FSRs measures: force z and torques x/y about the sole
+origin. What it does not: tangential (friction) forces and torque about z (zero in
+the message), side contacts (e.g. foot against foot), and any load carried outside
+the sole plane.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import mujoco
+import numpy as np
+
+#: Contact points farther than this above the sole plane (m) do not load the pads.
+SOLE_TOLERANCE = 0.003
+
+
+def sole_contacts(model: mujoco.MjModel, data: mujoco.MjData, geom: int, site: int
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Contacts acting on foot ``geom``: points and forces in the sole ``site`` frame.
+
+    Returns:
+        (points (k, 3) in m, forces (k, 3) in N on the foot), both in the sole frame.
+    """
+    rot = data.site_xmat[site].reshape(3, 3)
+    origin = data.site_xpos[site]
+    points, forces = [], []
+    buf = np.zeros(6)
+    for i in range(data.ncon):
+        con = data.contact[i]
+        if con.geom1 != geom and con.geom2 != geom:
+            continue
+        mujoco.mj_contactForce(model, data, i, buf)
+        # The contact frame's rows are world axes; the force acts from geom1 onto geom2.
+        force = con.frame.reshape(3, 3).T @ buf[:3]
+        if con.geom1 == geom:
+            force = -force
+        points.append(rot.T @ (con.pos - origin))
+        forces.append(rot.T @ force)
+    if not points:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    return np.array(points), np.array(forces)
+
+
+def contact_wrench(points: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """Full contact wrench (6,) ``[f, tau about the origin]`` of point forces (ground truth)."""
+    if len(points) == 0:
+        return np.zeros(6)
+    return np.concatenate([forces.sum(axis=0), np.cross(points, forces).sum(axis=0)])
+
+
+class FsrArray:
+    """The four pressure pads of one foot.
+
+    Args:
+        positions: (4, 2) pad positions in the sole frame (m), FL, FR, RL, RR.
+    """
+
+    def __init__(self, positions: np.ndarray):
+        self.positions = np.asarray(positions, dtype=float)[:, :2]
+        self._A = np.vstack([np.ones(4), self.positions.T])
+        self._pinv = np.linalg.pinv(self._A)
+        self._subsets = [list(s) for k in (3, 2, 1) for s in itertools.combinations(range(4), k)]
+
+    def forces(self, points: np.ndarray, contact_forces: np.ndarray) -> np.ndarray:
+        """Pad forces (4,) in N from contacts (sole frame) as the module docstring says."""
+        if len(points) == 0:
+            return np.zeros(4)
+        on_sole = points[:, 2] < SOLE_TOLERANCE
+        fn = np.clip(contact_forces[on_sole, 2], 0.0, None)
+        total = fn.sum()
+        if total <= 0.0:
+            return np.zeros(4)
+        b = np.array([total, fn @ points[on_sole, 0], fn @ points[on_sole, 1]])
+        f = self._pinv @ b
+        if f.min() >= 0.0:
+            return f
+        return self._nonnegative(b)
+
+    def _nonnegative(self, b: np.ndarray) -> np.ndarray:
+        # Exact total, CoP as close as possible: enumerate the pads' active sets (4 pads).
+        best, best_err = None, np.inf
+        for subset in self._subsets:
+            A = self._A[:, subset]
+            # Total-force row first (weighted), then the moment rows in least squares.
+            W = np.diag([1e3, 1.0, 1.0])
+            sol, *_ = np.linalg.lstsq(W @ A, W @ b, rcond=None)
+            if sol.min() < 0.0:
+                continue
+            err = np.linalg.norm((A @ sol - b)[1:])
+            if err < best_err - 1e-12:
+                best, best_err = (subset, sol), err
+        f = np.zeros(4)
+        f[best[0]] = best[1]
+        return f
+
+    def sole_wrench(self, pad_forces: np.ndarray) -> np.ndarray:
+        """Sole-frame wrench (6,) ``[0, 0, f_z, tau_x, tau_y, 0]`` about the sole origin."""
+        fz = pad_forces.sum()
+        tau_x = pad_forces @ self.positions[:, 1]
+        tau_y = -(pad_forces @ self.positions[:, 0])
+        return np.array([0.0, 0.0, fz, tau_x, tau_y, 0.0])

@@ -1,0 +1,170 @@
+"""NAO's low level: plans and sole wrenches in, motor torques out, at the physics rate.
+
+Modes (``LowLevelParams.mode``):
+
+* ``torque``: ``tau = Kp (q_plan(t) - q) + Kd (v_plan(t) - v) + tau_ff`` with the plan
+  sampled at the current sim time on its own timeline, and ``tau_ff`` the whole-body
+  feed-forward (:mod:`feedforward`) at the planned q, v, a minus Jᵀ of the commanded
+  sole wrenches (the static weight split when no fresh wrench command exists).
+* ``position``: stiff NAO-like servos ``tau = Kp_s (q_target - q) - Kd_s v`` tracking
+  ``q_target = q_plan(t) + tau_ff / Kp_s`` (the feed-forward as a target offset).
+
+Hold: before any plan, and when the watchdog trips (no valid plan for
+``command_timeout`` s of sim time), the servos hold a posture (the nominal standing
+pose, resp. the plan's posture at the moment it went stale) with the static
+gravity-compensating feed-forward. Gains are per unit of each motor's torque limit
+(``Kp_j = kp * effort_j``), so one number suits big leg and small arm motors. Every
+torque is clipped to the URDF effort limit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nao_locomotion.model.nao_description import MOTOR_JOINTS, SOLE_FRAMES
+from nao_locomotion.model.robot_model import NOMINAL_JOINT_ANGLES, RobotModel, joint_limits
+from nao_locomotion.sim.commands import (
+    CommandError,
+    JointPlan,
+    SoleWrenchCommand,
+    joint_plan,
+    sole_wrench_command,
+)
+from nao_locomotion.sim.feedforward import WholeBodyFeedforward
+
+MODES = ("torque", "position")
+
+
+@dataclass(frozen=True)
+class LowLevelParams:
+    """Low-level parameters (gains per N·m of the motor's torque limit).
+
+    Attributes:
+        mode: "torque" or "position".
+        torque_kp, torque_kd: torque-mode feedback gains (1/rad, s/rad).
+        servo_kp, servo_kd: position-servo gains, also used for hold (1/rad, s/rad).
+        command_timeout: watchdog: plan age without a new valid plan (s, sim time).
+        position_feedforward: add tau_ff / Kp to the servo target in position mode.
+        max_sole_force: larger commanded sole forces are scaled down (N).
+    """
+
+    mode: str = "torque"
+    torque_kp: float = 4.0
+    torque_kd: float = 0.1
+    servo_kp: float = 20.0
+    servo_kd: float = 0.25
+    command_timeout: float = 0.2
+    position_feedforward: bool = True
+    max_sole_force: float = 150.0
+
+
+@dataclass(frozen=True)
+class JointState:
+    """Measured state the low level sees: 25 motors (rad, rad/s), torso orientation."""
+
+    q: np.ndarray
+    v: np.ndarray
+    base_quat_xyzw: np.ndarray
+
+
+class LowLevelController:
+    """Turns the latest plan and wrench commands into motor torques (MOTOR_JOINTS order).
+
+    Use: ``accept_plan`` / ``accept_wrench`` when commands arrive (they raise
+    :class:`CommandError` when refused and return clamp warnings), ``step(state, t)``
+    every physics step. ``events`` collects one-off reports (watchdog) for the caller.
+    """
+
+    def __init__(self, robot: RobotModel, params: LowLevelParams | None = None):
+        self.params = params or LowLevelParams()
+        if self.params.mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}")
+        self.ff = WholeBodyFeedforward(robot)
+        limits = joint_limits(robot)
+        idx = [robot.joint_names.index(n) for n in MOTOR_JOINTS]
+        self.lower, self.upper = limits.lower[idx], limits.upper[idx]
+        self.vmax, self.effort = limits.velocity[idx], limits.effort[idx]
+        self.nominal = np.array([NOMINAL_JOINT_ANGLES.get(n, 0.0) for n in MOTOR_JOINTS])
+        self.events: list[str] = []
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget commands; hold the nominal standing pose."""
+        self.plan: JointPlan | None = None
+        self.plan_received = -np.inf
+        self.wrenches: dict[str, SoleWrenchCommand] = {}
+        self.wrench_received: dict[str, float] = {}
+        self.hold_q = self.nominal.copy()
+        self.watchdog_tripped = False
+
+    def accept_plan(self, t0: float, joint_names, times, positions, velocities,
+                    accelerations, t_now: float) -> list[str]:
+        """Validate and take a plan received at sim time ``t_now``; returns warnings."""
+        plan = joint_plan(t0, joint_names, times, positions, velocities, accelerations,
+                          self.nominal, self.lower, self.upper, self.vmax)
+        if self.plan is not None and plan.t0 < self.plan.t0:
+            raise CommandError(f"plan stamped {plan.t0:.3f} s is older than the current one")
+        self.plan = plan
+        self.plan_received = t_now
+        if self.watchdog_tripped:
+            self.events.append("valid plan again: leaving hold")
+            self.watchdog_tripped = False
+        return plan.warnings
+
+    def accept_wrench(self, sole: str, frame_id: str, stamp: float, wrench,
+                      t_now: float) -> list[str]:
+        """Validate and take a sole wrench command; returns warnings."""
+        cmd, warnings = sole_wrench_command(sole, frame_id, stamp, wrench,
+                                            self.params.max_sole_force)
+        self.wrenches[sole] = cmd
+        self.wrench_received[sole] = t_now
+        return warnings
+
+    @property
+    def holding(self) -> bool:
+        return self.plan is None or self.watchdog_tripped
+
+    def _check_watchdog(self, t: float) -> None:
+        if self.plan is None or self.watchdog_tripped:
+            return
+        if t - self.plan_received > self.params.command_timeout:
+            self.hold_q = self.plan.evaluate(t).q
+            self.watchdog_tripped = True
+            self.events.append(
+                f"watchdog: no valid plan for {t - self.plan_received:.3f} s "
+                f"(> {self.params.command_timeout} s): holding the last posture")
+
+    def _fresh_wrenches(self, t: float) -> dict[str, np.ndarray] | None:
+        timeout = self.params.command_timeout
+        fresh = {s: c.wrench for s, c in self.wrenches.items()
+                 if t - self.wrench_received[s] <= timeout}
+        return fresh if len(fresh) == len(SOLE_FRAMES) else None
+
+    def step(self, state: JointState, t: float) -> np.ndarray:
+        """Motor torques (25,) in N·m for the measured ``state`` at sim time ``t`` (s)."""
+        self._check_watchdog(t)
+        p = self.params
+        if self.holding:
+            q_ref, v_ref = self.hold_q, np.zeros_like(self.hold_q)
+            wrenches = self.ff.static_wrenches(q_ref, state.base_quat_xyzw)
+            tau_ff = self.ff.torques(q_ref, v_ref, v_ref, state.base_quat_xyzw, wrenches)
+            return self._servo(q_ref + tau_ff / (p.servo_kp * self.effort), state)
+        sample = self.plan.evaluate(t)
+        wrenches = self._fresh_wrenches(t)
+        if wrenches is None:
+            wrenches = self.ff.static_wrenches(sample.q, state.base_quat_xyzw)
+        tau_ff = self.ff.torques(sample.q, sample.v, sample.a, state.base_quat_xyzw, wrenches)
+        if p.mode == "position":
+            target = sample.q + (tau_ff / (p.servo_kp * self.effort)
+                                 if p.position_feedforward else 0.0)
+            return self._servo(target, state)
+        tau = self.effort * (p.torque_kp * (sample.q - state.q)
+                             + p.torque_kd * (sample.v - state.v)) + tau_ff
+        return np.clip(tau, -self.effort, self.effort)
+
+    def _servo(self, target: np.ndarray, state: JointState) -> np.ndarray:
+        p = self.params
+        tau = self.effort * (p.servo_kp * (target - state.q) - p.servo_kd * state.v)
+        return np.clip(tau, -self.effort, self.effort)
