@@ -209,12 +209,21 @@ def build_model(options: ModelOptions) -> mujoco.MjModel:
     spec.option.timestep = options.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
+                     rgb1=[0.32, 0.36, 0.42], rgb2=[0.24, 0.27, 0.32])
+    floor_material = spec.add_material(name="floor", texrepeat=[10, 10], reflectance=0.1)
+    floor_material.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     spec.worldbody.add_geom(
         name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
-        friction=[options.floor_friction, 0.005, 0.0001], rgba=[0.8, 0.8, 0.8, 1],
+        friction=[options.floor_friction, 0.005, 0.0001], material="floor", group=2,
         solref=[options.contact_timeconst, 1.0])
-    spec.worldbody.add_light(pos=[0, 0, 3], dir=[0, 0, -1],
-                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
+    for geom in spec.geoms:
+        if geom.group == 1:
+            geom.rgba = [0.92, 0.92, 0.95, 1.0] if geom.parent.name != "torso" else [
+                1.0, 0.55, 0.1, 1.0]
+    spec.worldbody.add_light(pos=[0, 0, 3], dir=[-0.3, -0.3, -1], diffuse=[0.7, 0.7, 0.7],
+                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL, castshadow=True)
 
     for joint in spec.joints:
         if joint.name in URDF_JOINTS:
