@@ -1,0 +1,135 @@
+"""Linear Kalman filter on base position, base velocity and sole positions (world frame).
+
+In the manner of the MIT Cheetah 3 / Bloesch legged-robot estimators, with the base
+orientation taken as known (from the IMU):
+
+* state ``x = [p (3), v (3), s_left (3), s_right (3)]``: torso origin position and
+  velocity, and the two sole-frame origins, all world frame (m, m/s);
+* process: ``p += v dt + a dt^2 / 2``, ``v += a dt`` with ``a = R f + g`` from the
+  accelerometer's specific force ``f`` (torso axes); soles do not move, with a small
+  random walk in stance (slip) and a large one in swing, so a swinging sole's state just
+  follows its kinematics and is right when it lands;
+* measurements per sole: its position relative to the torso from leg kinematics,
+  ``s_i - p = R r_i`` (always, noise ``kinematic_position_noise``); in stance also the
+  base velocity implied by a static sole, ``v = -R (w x r_i + r_dot_i)``, and the sole's
+  height on the floor, ``s_i,z = 0``.
+
+Horizontal position is observable only through integration (it drifts slowly, as in
+every proprioceptive estimator); height is anchored by the stance soles on z = 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+_I3 = np.eye(3)
+
+
+@dataclass(frozen=True)
+class KalmanNoise:
+    """Noise levels (standard deviations).
+
+    Attributes:
+        accel: accelerometer white noise density driving v (m/s^2/sqrt(Hz)).
+        position: extra random walk of the base position (m/sqrt(s)).
+        stance_foot: random walk of a sole in stance, slip (m/sqrt(s)).
+        swing_foot: random walk of a sole in swing (m/sqrt(s)).
+        kinematic_position: sole position relative to the torso (m).
+        kinematic_velocity: base velocity implied by a stance sole (m/s).
+        foot_height: height of a stance sole above the floor (m).
+    """
+
+    accel: float
+    position: float
+    stance_foot: float
+    swing_foot: float
+    kinematic_position: float
+    kinematic_velocity: float
+    foot_height: float
+
+
+class BaseKalmanFilter:
+    """The 12-state filter; ``predict`` then ``update`` once per sensor sample."""
+
+    def __init__(self, noise: KalmanNoise, gravity: float = 9.81):
+        self.noise = noise
+        self.gravity = np.array([0.0, 0.0, -gravity])
+        self.x = np.zeros(12)
+        self.P = np.eye(12)
+
+    def initialize(self, position: np.ndarray, soles_world: np.ndarray,
+                   position_std: float = 1e-3, velocity_std: float = 0.05) -> None:
+        """Start at ``position`` (m), at rest, soles at ``soles_world`` (2, 3)."""
+        self.x = np.concatenate([position, np.zeros(3), soles_world[0], soles_world[1]])
+        self.P = np.diag(np.concatenate([np.full(3, position_std**2),
+                                         np.full(3, velocity_std**2),
+                                         np.full(6, position_std**2)]))
+
+    @property
+    def position(self) -> np.ndarray:
+        return self.x[0:3].copy()
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.x[3:6].copy()
+
+    @property
+    def soles(self) -> np.ndarray:
+        return self.x[6:12].reshape(2, 3).copy()
+
+    def predict(self, specific_force_world: np.ndarray, dt: float,
+                stance: np.ndarray) -> None:
+        """Propagate by ``dt`` (s) with the specific force ``R f`` (m/s^2, world)."""
+        n = self.noise
+        a = specific_force_world + self.gravity
+        self.x[0:3] += self.x[3:6] * dt + 0.5 * a * dt * dt
+        self.x[3:6] += a * dt
+        A = np.eye(12)
+        A[0:3, 3:6] = dt * _I3
+        q_feet = [(n.stance_foot if c else n.swing_foot) ** 2 * dt for c in stance]
+        Q = np.diag(np.concatenate([np.full(3, n.position**2 * dt),
+                                    np.full(3, n.accel**2 * dt),
+                                    np.full(3, q_feet[0]), np.full(3, q_feet[1])]))
+        self.P = A @ self.P @ A.T + Q
+
+    def update(self, rel_soles_world: np.ndarray, base_velocity_from_sole: np.ndarray,
+               stance: np.ndarray) -> None:
+        """Fuse the kinematic measurements of one sample.
+
+        Args:
+            rel_soles_world: (2, 3) sole positions relative to the torso, world axes (m).
+            base_velocity_from_sole: (2, 3) base velocity each sole implies if static (m/s).
+            stance: (2,) bool, which soles are in stance.
+        """
+        n = self.noise
+        rows, ys, rs = [], [], []
+        for i in range(2):
+            h = np.zeros((3, 12))
+            h[:, 0:3] = -_I3
+            h[:, 6 + 3 * i:9 + 3 * i] = _I3
+            rows.append(h)
+            ys.append(rel_soles_world[i])
+            rs.append(np.full(3, n.kinematic_position**2))
+            if stance[i]:
+                hv = np.zeros((3, 12))
+                hv[:, 3:6] = _I3
+                rows.append(hv)
+                ys.append(base_velocity_from_sole[i])
+                rs.append(np.full(3, n.kinematic_velocity**2))
+                hz = np.zeros((1, 12))
+                hz[0, 8 + 3 * i] = 1.0
+                rows.append(hz)
+                ys.append(np.zeros(1))
+                rs.append(np.array([n.foot_height**2]))
+        H = np.vstack(rows)
+        y = np.concatenate(ys)
+        R = np.diag(np.concatenate(rs))
+        innovation = y - H @ self.x
+        S = H @ self.P @ H.T + R
+        K = np.linalg.solve(S, H @ self.P).T
+        self.x = self.x + K @ innovation
+        ikh = np.eye(12) - K @ H
+        # Joseph form: keeps P symmetric positive definite over long runs.
+        self.P = ikh @ self.P @ ikh.T + K @ R @ K.T

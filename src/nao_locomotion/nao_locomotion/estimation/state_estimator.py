@@ -1,0 +1,223 @@
+"""The base state estimator: IMU orientation + contact detection + leg-kinematics KF.
+
+``StateEstimator.step(observation, t)`` takes one synchronised sensor sample (IMU,
+joint states, the two sole normal forces, all measured at ``t``) and returns the
+estimated base state. It never uses ground truth. Frames: world is z-up with the floor
+at z = 0; the base is the torso frame; the IMU frame is fixed on the torso.
+
+* orientation: the IMU's orientation quaternion (rotated to the torso frame);
+* angular velocity: the gyro (torso axes);
+* contact: hysteresis on each sole's normal force (:class:`ContactDetector`);
+* position and linear velocity: :class:`BaseKalmanFilter`, driven by the accelerometer,
+  corrected by the kinematics of the soles (pinocchio forward kinematics from the
+  measured joint angles), stance soles static on the floor.
+
+The first sample (and the first after a gap longer than ``max_sample_gap`` or a clock
+that went back) initialises the filter at rest, the lowest sole on the floor and the
+soles' midpoint above ``initial_feet_center`` (world x, y).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pinocchio as pin
+
+from nao_locomotion.estimation.base_kalman_filter import BaseKalmanFilter, KalmanNoise
+from nao_locomotion.estimation.contact_detector import ContactDetector
+from nao_locomotion.estimation.leg_kinematics import LegKinematics, MissingJointsError
+from nao_locomotion.model import RobotModel, load_robot_model
+from nao_locomotion.parameters import Param
+
+#: Parameters of the estimator (names are the state_estimator node's).
+ESTIMATOR_SCHEMA: tuple[Param, ...] = (
+    Param("contact_on_force", 12.0, "N", "normal force above which a sole enters contact",
+          0.0, 200.0),
+    Param("contact_off_force", 6.0, "N", "normal force below which a sole leaves contact "
+          "(below contact_on_force)", 0.0, 200.0),
+    Param("accel_noise", 1.0, "m/s^2/sqrt(Hz)", "accelerometer noise density", 1e-4, 100.0),
+    Param("position_process_noise", 1e-3, "m/sqrt(s)", "random walk of the base position",
+          0.0, 1.0),
+    Param("stance_foot_noise", 2e-3, "m/sqrt(s)", "random walk of a stance sole (slip)",
+          1e-6, 1.0),
+    Param("swing_foot_noise", 10.0, "m/sqrt(s)", "random walk of a swinging sole",
+          1e-3, 1e3),
+    Param("kinematic_position_noise", 2e-3, "m",
+          "noise of a sole's position relative to the torso from kinematics", 1e-6, 1.0),
+    Param("kinematic_velocity_noise", 0.03, "m/s",
+          "noise of the base velocity implied by a static stance sole", 1e-5, 10.0),
+    Param("foot_height_noise", 3e-3, "m", "noise of a stance sole's height on the floor",
+          1e-6, 1.0),
+    Param("gravity", 9.81, "m/s^2", "gravity magnitude", 0.0, 20.0),
+    Param("max_sample_gap", 0.1, "s",
+          "a gap between samples longer than this restarts the filter", 1e-3, 10.0),
+    Param("initial_feet_center", [0.0, 0.0], "m",
+          "world x, y of the soles' midpoint when the filter starts"),
+)
+
+
+@dataclass(frozen=True)
+class EstimatorObservation:
+    """One synchronised sensor sample.
+
+    Attributes:
+        joint_names: names of ``joint_positions``/``joint_velocities`` (motor joints).
+        joint_positions: rad.
+        joint_velocities: rad/s, or None when not measured.
+        imu_orientation: IMU frame in world, quaternion (x, y, z, w).
+        imu_angular_velocity: gyro, rad/s, IMU axes.
+        imu_linear_acceleration: accelerometer specific force, m/s^2, IMU axes
+            (reads +g upward at rest).
+        sole_normal_force: (2,) measured normal force at the left and right sole (N).
+        orientation_covariance: (3, 3) of the IMU orientation (rad^2), or None.
+    """
+
+    joint_names: tuple[str, ...]
+    joint_positions: np.ndarray
+    joint_velocities: np.ndarray | None
+    imu_orientation: np.ndarray
+    imu_angular_velocity: np.ndarray
+    imu_linear_acceleration: np.ndarray
+    sole_normal_force: np.ndarray
+    orientation_covariance: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class BaseState:
+    """The estimate at time ``t`` (s). Torso in world; twists in the named axes.
+
+    ``valid`` is False (and ``reason`` says why) when the sample was refused; the other
+    fields then hold the last valid estimate (or zeros before the first).
+    """
+
+    t: float
+    valid: bool
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    orientation: np.ndarray = field(default_factory=lambda: np.array([0.0, 0, 0, 1]))
+    linear_velocity_world: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    linear_velocity_torso: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    angular_velocity_torso: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    contact: np.ndarray = field(default_factory=lambda: np.ones(2, dtype=bool))
+    sole_normal_force: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    soles_world: np.ndarray = field(default_factory=lambda: np.zeros((2, 3)))
+    position_covariance: np.ndarray = field(default_factory=lambda: np.eye(3))
+    velocity_covariance_world: np.ndarray = field(default_factory=lambda: np.eye(3))
+    velocity_covariance_torso: np.ndarray = field(default_factory=lambda: np.eye(3))
+    orientation_covariance: np.ndarray | None = None
+    reason: str = ""
+
+
+def rotation_from_quaternion(q_xyzw: np.ndarray) -> np.ndarray:
+    x, y, z, w = (float(c) for c in q_xyzw)
+    return np.array(pin.Quaternion(w, x, y, z).normalized().toRotationMatrix())
+
+
+def quaternion_from_rotation(R: np.ndarray) -> np.ndarray:
+    """Quaternion (x, y, z, w) with w >= 0."""
+    q = np.array(pin.Quaternion(R).coeffs())
+    return -q if q[3] < 0 else q
+
+
+class StateEstimator:
+    """Base pose and twist from proprioception; ``reset()`` and ``step(obs, t)``."""
+
+    def __init__(self, params: dict, robot: RobotModel | None = None):
+        self._p = dict(params)
+        if not self._p["contact_off_force"] < self._p["contact_on_force"]:
+            raise ValueError("contact_off_force must be below contact_on_force")
+        self.kinematics = LegKinematics(robot if robot is not None else load_robot_model())
+        self.contacts = ContactDetector(self._p["contact_on_force"],
+                                        self._p["contact_off_force"])
+        p = self._p
+        self.filter = BaseKalmanFilter(KalmanNoise(
+            accel=p["accel_noise"], position=p["position_process_noise"],
+            stance_foot=p["stance_foot_noise"], swing_foot=p["swing_foot_noise"],
+            kinematic_position=p["kinematic_position_noise"],
+            kinematic_velocity=p["kinematic_velocity_noise"],
+            foot_height=p["foot_height_noise"]), gravity=p["gravity"])
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything; the next valid sample initialises the filter."""
+        self.contacts.reset()
+        self._t_last: float | None = None
+        self._last = BaseState(t=0.0, valid=False, reason="no sample yet")
+
+    def step(self, obs: EstimatorObservation, t: float) -> BaseState:
+        """Fuse the sample measured at ``t`` (s); return the estimate at ``t``."""
+        problem = self._check(obs)
+        if problem:
+            return self._refuse(t, problem)
+        if self._t_last is not None and t <= self._t_last:
+            if t > self._t_last - 1e-9:
+                return self._refuse(t, f"sample at {t:.6f} s repeats the last one")
+            self.reset()
+        try:
+            r, r_dot = self.kinematics.soles(obs.joint_names, obs.joint_positions,
+                                             obs.joint_velocities)
+        except MissingJointsError as exc:
+            return self._refuse(t, str(exc))
+        restart = self._t_last is None or t - self._t_last > self._p["max_sample_gap"]
+        if restart:
+            self.contacts.reset()
+        stance = self.contacts.step(obs.sole_normal_force, t)
+        R_ti = self.kinematics.R_torso_imu
+        R = rotation_from_quaternion(obs.imu_orientation) @ R_ti.T
+        omega = R_ti @ np.asarray(obs.imu_angular_velocity, dtype=float)
+        f_torso = R_ti @ np.asarray(obs.imu_linear_acceleration, dtype=float)
+        rel_world = r @ R.T
+        v_from_sole = -(np.cross(omega, r) + r_dot) @ R.T
+        kf = self.filter
+        if restart:
+            kf.initialize(self._initial_position(rel_world, stance), np.zeros((2, 3)))
+            kf.x[6:12] = (kf.x[0:3] + rel_world).ravel()
+        else:
+            kf.predict(R @ f_torso, t - self._t_last, stance)
+        kf.update(rel_world, v_from_sole, stance)
+        self._t_last = t
+        Pv = kf.P[3:6, 3:6]
+        self._last = BaseState(
+            t=t, valid=True, position=kf.position,
+            orientation=quaternion_from_rotation(R),
+            linear_velocity_world=kf.velocity, linear_velocity_torso=R.T @ kf.velocity,
+            angular_velocity_torso=omega, contact=stance,
+            sole_normal_force=np.asarray(obs.sole_normal_force, dtype=float).copy(),
+            soles_world=kf.soles, position_covariance=kf.P[0:3, 0:3].copy(),
+            velocity_covariance_world=Pv.copy(), velocity_covariance_torso=R.T @ Pv @ R,
+            orientation_covariance=(None if obs.orientation_covariance is None
+                                    else np.asarray(obs.orientation_covariance).copy()))
+        return self._last
+
+    def _initial_position(self, rel_world: np.ndarray, stance: np.ndarray) -> np.ndarray:
+        center = np.asarray(self._p["initial_feet_center"], dtype=float)
+        feet = rel_world[stance] if np.any(stance) else rel_world
+        p = np.zeros(3)
+        p[:2] = center - feet[:, :2].mean(axis=0)
+        p[2] = -np.min(rel_world[:, 2])
+        return p
+
+    def _refuse(self, t: float, reason: str) -> BaseState:
+        return replace(self._last, t=t, valid=False, reason=reason)
+
+    @staticmethod
+    def _check(obs: EstimatorObservation) -> str:
+        arrays = {"joint positions": obs.joint_positions,
+                  "IMU orientation": obs.imu_orientation,
+                  "gyro": obs.imu_angular_velocity,
+                  "accelerometer": obs.imu_linear_acceleration,
+                  "sole forces": obs.sole_normal_force}
+        if obs.joint_velocities is not None:
+            arrays["joint velocities"] = obs.joint_velocities
+        for name, value in arrays.items():
+            if not np.all(np.isfinite(np.asarray(value, dtype=float))):
+                return f"non-finite {name}"
+        if len(obs.joint_positions) != len(obs.joint_names):
+            return "joint positions and names differ in length"
+        if obs.joint_velocities is not None and len(obs.joint_velocities) != len(
+                obs.joint_names):
+            return "joint velocities and names differ in length"
+        norm = float(np.linalg.norm(obs.imu_orientation))
+        if not 0.9 < norm < 1.1:
+            return f"IMU quaternion norm {norm:.3g} is not 1"
+        return ""

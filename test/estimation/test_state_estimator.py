@@ -1,0 +1,126 @@
+"""The estimator against a scripted kinematic walk (pinocchio IK, analytic base motion)."""
+
+import numpy as np
+import pytest
+from scripted_walk import make_walk
+
+from nao_locomotion.estimation import ESTIMATOR_SCHEMA, StateEstimator, rotation_from_quaternion
+from nao_locomotion.model import MOTOR_JOINTS, load_robot_model
+from nao_locomotion.parameters import validate
+
+NOISE = {"joint_noise": 5e-4, "velocity_noise": 0.05, "gyro_noise": 0.01,
+         "accel_noise": 0.1, "force_noise": 1.0}
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot_model()
+
+
+@pytest.fixture(scope="module")
+def walk():
+    return make_walk(duration=5.0, speed=0.1)
+
+
+def run(estimator, walk, rng=None, noise=None, start=0, stop=None):
+    states = []
+    for k in range(start, walk.t.size if stop is None else stop):
+        obs = walk.observation(k, rng, **(noise or {}))
+        states.append(estimator.step(obs, float(walk.t[k])))
+    return states
+
+
+def velocity_rmse(states, walk, start=0):
+    v = np.array([s.linear_velocity_world for s in states])
+    return np.sqrt(np.mean((v - walk.base_velocity[start:start + len(v)]) ** 2, axis=0))
+
+
+def test_noise_free_walk_is_tracked_exactly(robot, walk):
+    est = StateEstimator(validate(ESTIMATOR_SCHEMA), robot)
+    states = run(est, walk)
+    assert all(s.valid for s in states)
+    pos = np.array([s.position for s in states])
+    assert np.max(np.abs(pos - walk.base_position)) < 2e-4
+    assert np.all(velocity_rmse(states, walk) < 1e-3)
+    np.testing.assert_array_equal([s.contact for s in states], walk.stance)
+    # Stance soles are where the script put them.
+    last = states[-1]
+    np.testing.assert_allclose(last.soles_world[last.contact], walk.soles[-1][last.contact],
+                               atol=1e-3)
+
+
+def test_noisy_walk_velocity_rmse_and_drift(robot, walk):
+    est = StateEstimator(validate(ESTIMATOR_SCHEMA), robot)
+    states = run(est, walk, np.random.default_rng(11), NOISE)
+    rmse = velocity_rmse(states, walk)
+    assert np.all(rmse[:2] < 0.03) and rmse[2] < 0.01, rmse
+    pos = np.array([s.position for s in states])
+    distance = np.linalg.norm(walk.base_position[-1, :2] - walk.base_position[0, :2])
+    drift = np.linalg.norm(pos[-1, :2] - walk.base_position[-1, :2])
+    assert distance > 0.35 and drift < 0.02 * distance, (drift, distance)
+    assert np.max(np.abs(pos[:, 2] - walk.base_position[:, 2])) < 5e-3
+    agree = np.mean(np.array([s.contact for s in states]) == walk.stance)
+    assert agree > 0.99
+
+
+def test_orientation_and_twists_in_torso_axes(robot, walk):
+    est = StateEstimator(validate(ESTIMATOR_SCHEMA), robot)
+    states = run(est, walk, stop=1500)
+    k = 1400
+    s = states[k]
+    R = walk.base_rotation[k]
+    np.testing.assert_allclose(rotation_from_quaternion(s.orientation), R, atol=1e-9)
+    np.testing.assert_allclose(s.linear_velocity_torso, R.T @ s.linear_velocity_world,
+                               atol=1e-12)
+    np.testing.assert_allclose(s.angular_velocity_torso, walk.omega_torso[k], atol=1e-9)
+    np.testing.assert_allclose(s.velocity_covariance_torso,
+                               R.T @ s.velocity_covariance_world @ R, atol=1e-15)
+    assert np.all(np.linalg.eigvalsh(s.position_covariance) > 0)
+
+
+def test_initial_position_puts_the_feet_midpoint_at_the_parameter(robot, walk):
+    est = StateEstimator(validate(ESTIMATOR_SCHEMA, {"initial_feet_center": [1.0, -2.0]}),
+                         robot)
+    s = run(est, walk, stop=1)[0]
+    mid = 0.5 * (walk.soles[0, 0] + walk.soles[0, 1])
+    np.testing.assert_allclose(s.position, walk.base_position[0] - mid + [1.0, -2.0, 0.0],
+                               atol=1e-9)
+
+
+def test_bad_samples_are_refused_and_leave_the_estimate_intact(robot, walk):
+    est = StateEstimator(validate(ESTIMATOR_SCHEMA), robot)
+    run(est, walk, stop=100)
+    good = walk.observation(100)
+    bad = [
+        (good.__class__(**{**good.__dict__, "imu_linear_acceleration":
+                           np.array([np.nan, 0, 9.81])}), "non-finite accelerometer"),
+        (good.__class__(**{**good.__dict__, "imu_orientation": np.zeros(4)}), "norm"),
+        (good.__class__(**{**good.__dict__, "joint_names": MOTOR_JOINTS[:-8],
+                           "joint_positions": good.joint_positions[:-8],
+                           "joint_velocities": good.joint_velocities[:-8]}), "lacks"),
+    ]
+    for obs, reason in bad:
+        s = est.step(obs, float(walk.t[100]))
+        assert not s.valid and reason in s.reason
+    assert "repeats" in est.step(walk.observation(99), float(walk.t[99])).reason
+    states = run(est, walk, start=100, stop=400)
+    assert all(s.valid for s in states)
+    assert np.all(velocity_rmse(states, walk, start=100) < 1e-3)
+
+
+def test_clock_going_back_or_a_gap_restarts_the_filter(robot, walk):
+    """A restart re-initialises at the feet midpoint, whatever the filter had drifted to."""
+    est = StateEstimator(validate(ESTIMATOR_SCHEMA), robot)
+
+    def restart_position(k):
+        stance = walk.stance[k]
+        mid = walk.soles[k][stance].mean(axis=0)
+        return walk.base_position[k] - [mid[0], mid[1], 0.0]
+
+    run(est, walk, stop=1000)
+    s = est.step(walk.observation(1000), float(walk.t[1000]) + 1.0)   # 1 s gap
+    assert s.valid
+    np.testing.assert_allclose(s.position, restart_position(1000), atol=2e-3)
+    s = est.step(walk.observation(10), float(walk.t[10]))             # clock reset
+    assert s.valid
+    np.testing.assert_allclose(s.position, restart_position(10), atol=2e-3)
