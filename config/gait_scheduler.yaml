@@ -1,0 +1,52 @@
+# Gait scheduler: command filter limits, gait timing, MPC horizon (docs/estimation_and_gait.md).
+# Mirrors the node's schema defaults; ranges are checked at start.
+gait_scheduler:
+  ros__parameters:
+    # largest forward speed vx [m/s]
+    max_forward_speed: 0.3
+    # largest backward speed -vx [m/s]
+    max_backward_speed: 0.15
+    # largest sideways speed |vy| [m/s]
+    max_lateral_speed: 0.1
+    # largest turning rate |wz| [rad/s]
+    max_yaw_rate: 0.5
+    # acceleration limit of vx and vy when speeding up (0.2: 1 s ramp to 0.2 m/s) [m/s^2]
+    max_linear_acceleration: 0.2
+    # acceleration limit of vx and vy when slowing down [m/s^2]
+    max_linear_deceleration: 0.5
+    # acceleration limit of wz (speeding up and slowing down) [rad/s^2]
+    max_yaw_acceleration: 0.5
+    # a request older than this is replaced by zero (0 disables: teleops publish only on key presses) [s]
+    command_timeout: 0.0
+    # single-support (swing) duration of a step [s]
+    swing_duration: 0.3
+    # double support between two swings [s]
+    double_support_duration: 0.1
+    # double support that shifts the weight before the first swing of a start [s]
+    start_double_support_duration: 0.3
+    # apex height of the swing sole above the floor [m]
+    swing_height: 0.02
+    # downward sole speed at nominal touchdown [m/s]
+    touchdown_speed: 0.0
+    # steps taken after a stop request to bring the feet together, after the swing in progress
+    closing_steps: 1
+    # keep stepping when the command is zero
+    step_in_place: false
+    # a requested velocity within this of zero counts as standing [m/s, rad/s]
+    standing_deadband: 0.001
+    # fraction of a swing after which a measured contact ends it early
+    touchdown_min_progress: 0.6
+    # longest a swing waits past its nominal end for a measured touchdown [s]
+    max_swing_extension: 0.05
+    # downward speed reference of a sole swinging past its nominal end [m/s]
+    late_descent_speed: 0.05
+    # number of MPC horizon intervals N
+    horizon_nodes: 25
+    # spacing of the MPC horizon nodes [s]
+    horizon_dt: 0.02
+    # publishing period of the schedule (clock in use) [s]
+    tick_period: 0.02
+    # end swings early/late from /state_estimate/contacts
+    use_measured_contact: true
+    # measured contact older than this (clock in use) is not used [s]
+    contact_timeout: 0.1

@@ -1,0 +1,32 @@
+# State estimator: contact hysteresis, base Kalman filter, sensor sync (docs/estimation_and_gait.md).
+# Mirrors the node's schema defaults; ranges are checked at start.
+state_estimator:
+  ros__parameters:
+    # normal force above which a sole enters contact [N]
+    contact_on_force: 12.0
+    # normal force below which a sole leaves contact (below contact_on_force) [N]
+    contact_off_force: 6.0
+    # accelerometer noise density [m/s^2/sqrt(Hz)]
+    accel_noise: 1.0
+    # random walk of the base position [m/sqrt(s)]
+    position_process_noise: 0.001
+    # random walk of a stance sole (slip) [m/sqrt(s)]
+    stance_foot_noise: 0.002
+    # random walk of a swinging sole [m/sqrt(s)]
+    swing_foot_noise: 10.0
+    # noise of a sole's position relative to the torso from kinematics [m]
+    kinematic_position_noise: 0.002
+    # noise of the base velocity implied by a static stance sole [m/s]
+    kinematic_velocity_noise: 0.03
+    # noise of a stance sole's height on the floor [m]
+    foot_height_noise: 0.003
+    # gravity magnitude [m/s^2]
+    gravity: 9.81
+    # a gap between samples longer than this restarts the filter [s]
+    max_sample_gap: 0.1
+    # world x, y of the soles' midpoint when the filter starts [m]
+    initial_feet_center: [0.0, 0.0]
+    # largest stamp difference between the messages of one sample [s]
+    sync_tolerance: 0.0005
+    # a sensor stream silent this long is reported stale [s (wall)]
+    stale_timeout: 1.0

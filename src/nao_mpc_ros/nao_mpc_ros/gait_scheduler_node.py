@@ -1,0 +1,153 @@
+"""``gait_scheduler``: the contact schedule over the MPC horizon, every control tick.
+
+Subscribes ``/cmd_vel`` (geometry_msgs/Twist: linear.x, linear.y in m/s, angular.z in
+rad/s; the other components are ignored) and ``/state_estimate/contacts``
+(sensor_msgs/JointState from the estimator, position = contact flags) for touchdown
+events. Every ``tick_period`` of the clock in use (sim time under the simulator) it
+publishes:
+
+* ``/gait/contact_schedule`` (trajectory_msgs/JointTrajectory): header.stamp = schedule
+  start t0; joint_names ["l_sole", "r_sole"]; point k at time_from_start k * dt
+  (k = 0..N): positions = contact flags (1.0 stance, 0.0 swing), velocities = swing
+  z-velocity reference (m/s, 0 in stance), effort = swing progress (0 at lift-off,
+  1 at touchdown, 0 in stance);
+* ``/gait/cmd_vel_filtered`` (geometry_msgs/TwistStamped, frame "torso"): the clamped,
+  acceleration-limited command the schedule was made for (the MPC should track it).
+
+Non-finite ``/cmd_vel`` is refused (the previous command stays), out-of-limit values are
+clamped; both with a rate-limited warning.
+"""
+
+from __future__ import annotations
+
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from nao_locomotion.gait import (
+    COMMAND_FILTER_SCHEMA,
+    GAIT_SCHEMA,
+    ContactSchedule,
+    GaitObservation,
+    GaitScheduler,
+    VelocityCommandFilter,
+)
+from nao_locomotion.model import SOLE_FRAMES
+from nao_locomotion.parameters import Param
+from nao_ros_common import qos
+from nao_ros_common.conversions import (
+    seconds_to_duration,
+    stamp_to_seconds,
+    twist_tuple,
+)
+from nao_ros_common.parameters import declare_schema
+from nao_ros_common.runner import run_node
+
+NODE_SCHEMA: tuple[Param, ...] = (
+    *COMMAND_FILTER_SCHEMA,
+    *GAIT_SCHEMA,
+    Param("tick_period", 0.02, "s", "publishing period of the schedule (clock in use)",
+          0.001, 1.0),
+    Param("use_measured_contact", True, "",
+          "end swings early/late from /state_estimate/contacts", None, None),
+    Param("contact_timeout", 0.1, "s",
+          "measured contact older than this (clock in use) is not used", 0.001, 10.0),
+)
+THROTTLE = 2.0
+
+
+def schedule_message(schedule: ContactSchedule, stamp) -> JointTrajectory:
+    """The documented /gait/contact_schedule encoding of ``schedule``."""
+    msg = JointTrajectory()
+    msg.header.stamp = stamp
+    msg.joint_names = list(SOLE_FRAMES)
+    for k in range(schedule.horizon + 1):
+        point = JointTrajectoryPoint()
+        point.positions = [float(x) for x in schedule.contact[k]]
+        point.velocities = [float(x) for x in schedule.swing_vz[k]]
+        point.effort = [float(x) for x in schedule.swing_progress[k]]
+        point.time_from_start = seconds_to_duration(k * schedule.dt)
+        msg.points.append(point)
+    return msg
+
+
+class GaitSchedulerNode(Node):
+    def __init__(self):
+        super().__init__("gait_scheduler")
+        self.params = declare_schema(self, NODE_SCHEMA)
+        self.filter = VelocityCommandFilter(
+            {p.name: self.params[p.name] for p in COMMAND_FILTER_SCHEMA})
+        self.scheduler = GaitScheduler({p.name: self.params[p.name] for p in GAIT_SCHEMA})
+        self._contact: tuple[float, tuple[bool, bool]] | None = None
+        self.schedule_pub = self.create_publisher(JointTrajectory, "/gait/contact_schedule",
+                                                  qos.COMMAND)
+        self.command_pub = self.create_publisher(TwistStamped, "/gait/cmd_vel_filtered",
+                                                 qos.COMMAND)
+        self.create_subscription(Twist, "/cmd_vel", self._on_cmd_vel, qos.COMMAND)
+        if self.params["use_measured_contact"]:
+            self.create_subscription(JointState, "/state_estimate/contacts",
+                                     self._on_contacts, qos.SENSOR)
+        self._t_last: float | None = None
+        self.create_timer(self.params["tick_period"], self._tick)
+        self.get_logger().info(
+            f"gait: swing {self.params['swing_duration']} s, double support "
+            f"{self.params['double_support_duration']} s, horizon "
+            f"{self.params['horizon_nodes']} x {self.params['horizon_dt']} s")
+
+    def _now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        verdict = self.filter.request(*twist_tuple(msg), self._now())
+        if not verdict.accepted:
+            self.get_logger().warning(f"/cmd_vel {verdict.reason}; keeping the previous "
+                                      "command", throttle_duration_sec=THROTTLE)
+        elif verdict.clamped:
+            self.get_logger().warning(f"/cmd_vel {verdict.reason}",
+                                      throttle_duration_sec=THROTTLE)
+
+    def _on_contacts(self, msg: JointState) -> None:
+        flags = dict(zip(msg.name, msg.position, strict=False))
+        if all(s in flags for s in SOLE_FRAMES):
+            self._contact = (stamp_to_seconds(msg.header.stamp),
+                             tuple(flags[s] > 0.5 for s in SOLE_FRAMES))
+
+    def _measured(self, t: float) -> tuple[bool, bool] | None:
+        if self._contact is None:
+            return None
+        stamp, flags = self._contact
+        if abs(t - stamp) > self.params["contact_timeout"]:
+            self.get_logger().warning("measured contact is stale; nominal step timing",
+                                      throttle_duration_sec=THROTTLE)
+            return None
+        return flags
+
+    def _tick(self) -> None:
+        now = self.get_clock().now()
+        t = now.nanoseconds * 1e-9
+        if self._t_last is not None and t < self._t_last:
+            self.get_logger().warning("clock went back: gait and command filter reset")
+            self.filter.reset()
+            self.scheduler.reset()
+            self._contact = None
+        self._t_last = t
+        command = self.filter.step(t)
+        schedule = self.scheduler.step(GaitObservation(command, self._measured(t)), t)
+        stamp = now.to_msg()
+        self.schedule_pub.publish(schedule_message(schedule, stamp))
+        out = TwistStamped()
+        out.header.stamp = stamp
+        out.header.frame_id = "torso"
+        out.twist.linear.x = command.command.vx
+        out.twist.linear.y = command.command.vy
+        out.twist.angular.z = command.command.wz
+        self.command_pub.publish(out)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(GaitSchedulerNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

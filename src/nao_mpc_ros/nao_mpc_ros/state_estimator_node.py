@@ -1,0 +1,178 @@
+"""``state_estimator``: base pose and twist from /imu, /joint_states and the foot wrenches.
+
+Subscribes ``/imu`` (sensor_msgs/Imu), ``/joint_states`` (sensor_msgs/JointState),
+``/l_foot/wrench`` and ``/r_foot/wrench`` (geometry_msgs/WrenchStamped, sole frame).
+Messages are matched by stamp into samples; each sample is one
+:class:`~nao_locomotion.estimation.StateEstimator` step. Publishes, stamped with the
+sample's time:
+
+* ``/state_estimate/odom`` (nav_msgs/Odometry): frame "world", child "torso"; pose =
+  torso in world; twist linear and angular in torso axes; covariances from the filter
+  (pose: position block, orientation block from the IMU; twist: linear block in torso
+  axes, angular block from the IMU);
+* ``/state_estimate/contacts`` (sensor_msgs/JointState): name ["l_sole", "r_sole"],
+  position = contact flag the estimator used (1.0 stance, 0.0 swing), effort = measured
+  normal force (N).
+
+No estimate is published from an incomplete or refused sample (non-finite values,
+missing leg joints, a sensor stream gone silent): the node warns, rate-limited, and
+waits; it never extrapolates. It never reads ground truth.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+
+from nao_locomotion.estimation import (
+    ESTIMATOR_SCHEMA,
+    BaseState,
+    EstimatorObservation,
+    Sample,
+    SampleSynchronizer,
+    StateEstimator,
+)
+from nao_locomotion.model import SOLE_FRAMES
+from nao_locomotion.parameters import Param
+from nao_ros_common import qos
+from nao_ros_common.conversions import stamp_to_seconds
+from nao_ros_common.parameters import declare_schema
+from nao_ros_common.runner import run_node
+
+NODE_SCHEMA: tuple[Param, ...] = (
+    *ESTIMATOR_SCHEMA,
+    Param("sync_tolerance", 5e-4, "s",
+          "largest stamp difference between the messages of one sample", 0.0, 0.1),
+    Param("stale_timeout", 1.0, "s (wall)",
+          "a sensor stream silent this long is reported stale", 0.01, 60.0),
+)
+STREAMS = ("joint_states", "imu", "l_foot", "r_foot")
+THROTTLE = 2.0
+
+
+def _block(cov: np.ndarray | None) -> np.ndarray:
+    return np.zeros((3, 3)) if cov is None else np.asarray(cov, dtype=float).reshape(3, 3)
+
+
+def _imu_covariance(values) -> np.ndarray | None:
+    """The 3x3 covariance of an Imu field, None when unknown (element 0 = -1)."""
+    cov = np.asarray(values, dtype=float).reshape(3, 3)
+    return None if cov[0, 0] < 0.0 else cov
+
+
+class StateEstimatorNode(Node):
+    def __init__(self):
+        super().__init__("state_estimator")
+        self.params = declare_schema(self, NODE_SCHEMA)
+        core = {p.name: self.params[p.name] for p in ESTIMATOR_SCHEMA}
+        self.estimator = StateEstimator(core)
+        self.sync = SampleSynchronizer(STREAMS, self.params["sync_tolerance"])
+        self.odom_pub = self.create_publisher(Odometry, "/state_estimate/odom", qos.SENSOR)
+        self.contact_pub = self.create_publisher(JointState, "/state_estimate/contacts",
+                                                 qos.SENSOR)
+        self.create_subscription(JointState, "/joint_states",
+                                 lambda m: self._on("joint_states", m), qos.SENSOR)
+        self.create_subscription(Imu, "/imu", lambda m: self._on("imu", m), qos.SENSOR)
+        self.create_subscription(WrenchStamped, "/l_foot/wrench",
+                                 lambda m: self._on("l_foot", m), qos.SENSOR)
+        self.create_subscription(WrenchStamped, "/r_foot/wrench",
+                                 lambda m: self._on("r_foot", m), qos.SENSOR)
+        self._received = dict.fromkeys(STREAMS)
+        self._started = time.monotonic()
+        self._dropped_reported = 0
+        self.create_timer(0.25, self._check_streams,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info("estimating from /imu, /joint_states, /l_foot/wrench, "
+                               "/r_foot/wrench")
+
+    def _on(self, key: str, msg) -> None:
+        self._received[key] = time.monotonic()
+        for sample in self.sync.add(key, stamp_to_seconds(msg.header.stamp), msg):
+            self._process(sample)
+
+    def _process(self, sample: Sample) -> None:
+        joints: JointState = sample.messages["joint_states"]
+        imu: Imu = sample.messages["imu"]
+        names = tuple(joints.name)
+        velocities = (np.asarray(joints.velocity) if len(joints.velocity) == len(names)
+                      else None)
+        o, w, a = imu.orientation, imu.angular_velocity, imu.linear_acceleration
+        obs = EstimatorObservation(
+            joint_names=names, joint_positions=np.asarray(joints.position),
+            joint_velocities=velocities,
+            imu_orientation=np.array([o.x, o.y, o.z, o.w]),
+            imu_angular_velocity=np.array([w.x, w.y, w.z]),
+            imu_linear_acceleration=np.array([a.x, a.y, a.z]),
+            sole_normal_force=np.array([sample.messages["l_foot"].wrench.force.z,
+                                        sample.messages["r_foot"].wrench.force.z]),
+            orientation_covariance=_imu_covariance(imu.orientation_covariance))
+        state = self.estimator.step(obs, sample.t)
+        if not state.valid:
+            self.get_logger().warning(f"sensor sample at {sample.t:.3f} s refused: "
+                                      f"{state.reason}; no estimate published",
+                                      throttle_duration_sec=THROTTLE)
+            return
+        self._publish(state, joints.header.stamp,
+                      _imu_covariance(imu.angular_velocity_covariance))
+
+    def _publish(self, s: BaseState, stamp, gyro_cov: np.ndarray | None) -> None:
+        odom = Odometry()
+        odom.header.stamp = stamp
+        odom.header.frame_id = "world"
+        odom.child_frame_id = "torso"
+        pose = odom.pose.pose
+        pose.position.x, pose.position.y, pose.position.z = (float(x) for x in s.position)
+        (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+         pose.orientation.w) = (float(x) for x in s.orientation)
+        lin, ang = odom.twist.twist.linear, odom.twist.twist.angular
+        lin.x, lin.y, lin.z = (float(x) for x in s.linear_velocity_torso)
+        ang.x, ang.y, ang.z = (float(x) for x in s.angular_velocity_torso)
+        pose_cov = np.zeros((6, 6))
+        pose_cov[:3, :3] = s.position_covariance
+        pose_cov[3:, 3:] = _block(s.orientation_covariance)
+        twist_cov = np.zeros((6, 6))
+        twist_cov[:3, :3] = s.velocity_covariance_torso
+        twist_cov[3:, 3:] = _block(gyro_cov)
+        odom.pose.covariance = pose_cov.ravel().tolist()
+        odom.twist.covariance = twist_cov.ravel().tolist()
+        self.odom_pub.publish(odom)
+        contacts = JointState()
+        contacts.header.stamp = stamp
+        contacts.name = list(SOLE_FRAMES)
+        contacts.position = [float(c) for c in s.contact]
+        contacts.effort = [float(f) for f in s.sole_normal_force]
+        self.contact_pub.publish(contacts)
+
+    def _check_streams(self) -> None:
+        now = time.monotonic()
+        timeout = self.params["stale_timeout"]
+        silent = [k for k, t in self._received.items()
+                  if now - (t if t is not None else self._started) > timeout]
+        if self.sync.dropped > self._dropped_reported:
+            self._dropped_reported = self.sync.dropped
+            self.get_logger().warning(f"{self.sync.dropped} incomplete sensor samples "
+                                      "dropped so far", throttle_duration_sec=THROTTLE)
+        if not silent:
+            return
+        if len(silent) == len(STREAMS):
+            self.get_logger().warning(f"no sensor data for over {timeout:.1f} s (simulator "
+                                      "paused or not running); no estimate published",
+                                      throttle_duration_sec=THROTTLE * 5)
+        else:
+            self.get_logger().warning(f"sensor streams {silent} silent for over "
+                                      f"{timeout:.1f} s while others flow; no estimate "
+                                      "published", throttle_duration_sec=THROTTLE)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(StateEstimatorNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
