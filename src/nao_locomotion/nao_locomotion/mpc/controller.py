@@ -1,0 +1,286 @@
+"""CentroidalMPC: the real-time iteration of the OCP, the API the ROS node wraps.
+
+Each ``step(observation, t, schedule, command)``:
+
+1. maps the estimate to x_0 = [A(q) v, q] of the reduced model,
+2. shifts the previous plan by the elapsed nodes (warm start) and pins node 0 to x_0,
+3. updates the stage parameters (references, contact flags, bounds) — the problem itself
+   is built once in the constructor,
+4. linearises dynamics, path rows and residuals at the plan (one compiled, mapped CasADi
+   function), solves one structured Gauss-Newton QP with HPIPM and takes the full step
+   (``sqp_iterations`` > 1 repeats 4 for a converged solution).
+
+Failures (bad input, QP failure, non-finite plan) return ``ok=False`` with the previous plan
+shifted; nothing raises out of ``step``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+import pinocchio as pin
+
+from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.model import SOLE_FRAMES, joint_limits, load_robot_model
+from nao_locomotion.mpc.compiled import BufferedFunction, compiled_map
+from nao_locomotion.mpc.config import MpcConfig
+from nao_locomotion.mpc.kinematics import reduced_model
+from nao_locomotion.mpc.ocp import CentroidalOcp, yaw_of
+from nao_locomotion.mpc.references import ReferenceGenerator
+from nao_locomotion.mpc.result import MpcResult, Observation
+from nao_locomotion.mpc.structured_qp import StructuredQp
+
+__all__ = ["CentroidalMPC", "MpcResult", "Observation"]
+
+
+class CentroidalMPC:
+    """Centroidal MPC of NAO (see the package docs for the OCP).
+
+    Args:
+        config: problem and solver settings.
+        robot: the full NAO model (loaded if None).
+        compile: generate C for the linearisation and compile it (cached under
+            ``~/.cache/nao_mpc``); False evaluates it in CasADi's virtual machine.
+    """
+
+    def __init__(self, config: MpcConfig | None = None, robot=None, compile: bool = True):
+        start = time.perf_counter()
+        self.config = cfg = config or MpcConfig()
+        self.robot = robot or load_robot_model()
+        q_full = self.robot.nominal_configuration()
+        self.model = reduced_model(self.robot.model, cfg.joints, q_full)
+        self.data = self.model.createData()
+        names = tuple(self.model.names[2:])
+        self._full_q = [self.robot.q_index[n] for n in names]
+        self._full_v = [self.robot.v_index[n] for n in names]
+        limits = joint_limits(self.robot)
+        sel = [self.robot.joint_names.index(n) for n in names]
+        q_nominal = np.r_[q_full[:7], q_full[self._full_q]]
+        bounds = (limits.lower[sel], limits.upper[sel], limits.velocity[sel])
+        self.ocp = ocp = CentroidalOcp(cfg, self.model, q_nominal, bounds)
+        self.joint_names = names
+        N = cfg.horizon
+        self._lin = BufferedFunction(compiled_map(ocp.f_linearize, N, compile))
+        self._lin_terminal = BufferedFunction(ocp.f_linearize_terminal)
+        self._step_map = ocp.f_step.map(N)
+        self._path_map = ocp.f_path.map(N)
+        self._diff_map = ocp.f_diff.map(N)
+        self._add_map = ocp.f_add.map(N + 1)
+        self.qp = StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
+                               tol=cfg.qp_tol, inf=cfg.bound_inf)
+        self._sole_fun = self._sole_function()
+        self.references = self._reference_generator(q_nominal)
+        self.startup_time = time.perf_counter() - start
+        self.reset()
+
+    # ---- construction helpers --------------------------------------------------------
+    def _sole_function(self) -> ca.Function:
+        kin = self.ocp.kin
+        rot = [kin.frame_placement(s)[0] for s in SOLE_FRAMES]
+        pos = [kin.frame_placement(s)[1] for s in SOLE_FRAMES]
+        return ca.Function("soles", [kin.q], [ca.horzcat(*rot), ca.horzcat(*pos)])
+
+    def _reference_generator(self, q_nominal) -> ReferenceGenerator:
+        cfg = self.config
+        pin.framesForwardKinematics(self.model, self.data, q_nominal)
+        com = pin.centerOfMass(self.model, self.data, q_nominal)
+        corners = np.array([pin.SE3(self.data.oMf[self.model.getFrameId(SOLE_FRAMES[0])])
+                            .actInv(self.data.oMf[self.model.getFrameId(c)].translation)
+                            for c in self.ocp.dyn.contact_frames[:4]])
+        corner_centre = corners.mean(axis=0)[:2]
+        sole_y = 0.5 * cfg.stance_width
+        offsets = np.array([[-corner_centre[0], sole_y], [-corner_centre[0], -sole_y]])
+        cmm = pin.computeCentroidalMap(self.model, self.data, q_nominal)
+        yaw_inertia = float(cmm[5, 5])
+        del com
+        return ReferenceGenerator(
+            self.ocp.mass, yaw_inertia, float(q_nominal[2]), offsets, corner_centre,
+            cfg.foothold_window, cfg.capture_gain, cfg.com_reference_slack)
+
+    # ---- API -------------------------------------------------------------------------
+    def reset(self):
+        """Forget the plan and the references (next step starts from the observation)."""
+        self._X = None
+        self._U = None
+        self._t_plan = None
+        self._last = None
+        self.references.reset()
+
+    def initial_state(self, observation: Observation) -> np.ndarray:
+        """x_0 = [h_com = A(q) v, q] of the reduced model from a full or reduced estimate."""
+        q = np.asarray(observation.q, dtype=float).ravel()
+        v = np.asarray(observation.v, dtype=float).ravel()
+        if q.size == self.robot.nq and v.size == self.robot.nv:
+            q = np.r_[q[:7], q[self._full_q]]
+            v = np.r_[v[:6], v[self._full_v]]
+        if q.size != self.model.nq or v.size != self.model.nv:
+            raise ValueError(f"observation sizes q {q.size}, v {v.size} fit no model")
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise ValueError("observation is not finite")
+        norm = np.linalg.norm(q[3:7])
+        if not 0.5 < norm < 1.5:
+            raise ValueError(f"base quaternion norm {norm:.3f}")
+        q[3:7] /= norm
+        h = pin.computeCentroidalMap(self.model, self.data, q) @ v
+        return np.r_[h, q]
+
+    def step(self, observation: Observation, t: float, schedule: ContactSchedule,
+             command=(0.0, 0.0, 0.0), sqp_iterations: int = 1) -> MpcResult:
+        """One MPC tick at time t (s) from an estimate; never raises on bad data."""
+        start = time.perf_counter()
+        try:
+            if schedule.horizon != self.config.horizon or abs(schedule.dt - self.config.dt) > 1e-9:
+                raise ValueError(f"schedule N={schedule.horizon}, dt={schedule.dt} does not "
+                                 f"match the MPC's N={self.config.horizon}, dt={self.config.dt}")
+            command = np.asarray(command, dtype=float).ravel()
+            if command.size != 3 or not np.all(np.isfinite(command)):
+                raise ValueError(f"bad command {command}")
+            x0 = self.initial_state(observation)
+        except (ValueError, TypeError) as exc:
+            return self._failure(t, f"bad input: {exc}", start)
+        try:
+            return self._solve(x0, t, schedule, command, sqp_iterations, start)
+        except (RuntimeError, ValueError, np.linalg.LinAlgError) as exc:
+            return self._failure(t, f"solver error: {exc}", start)
+
+    # ---- internals -------------------------------------------------------------------
+    def _warm_start(self, x0, t, params):
+        N = self.config.horizon
+        if self._X is None:
+            forces = np.repeat(params[:N, 24:26], 4, axis=1)
+            U = np.zeros((N, self.ocp.nu))
+            U[:, self.ocp.nj + 2::3] = forces
+            return np.tile(x0, (N + 1, 1)), U
+        shift = round((t - self._t_plan) / self.config.dt)
+        shift = min(max(shift, 0), N)
+        X = np.vstack([self._X[shift:], np.repeat(self._X[-1:], shift, axis=0)])
+        U = np.vstack([self._U[shift:], np.repeat(self._U[-1:], shift, axis=0)])
+        X[0] = x0
+        return X, U
+
+    def _bounds(self, schedule, X, U_ref):
+        ocp, N = self.ocp, self.config.horizon
+        lg, ug, lu, uu = (np.array(a) for a in zip(*[
+            ocp.stage_bounds(schedule.contact[k], schedule.swing_vz[k]) for k in range(N)],
+            strict=True))
+        lx_raw, ux_raw = ocp.state_bounds()
+        big = self.config.bound_inf
+        lx = np.full((N + 1, ocp.ndx), -big)
+        ux = np.full((N + 1, ocp.ndx), big)
+        lx[:, 12:] = lx_raw[13:] - X[:, 13:]
+        ux[:, 12:] = ux_raw[13:] - X[:, 13:]
+        lx[0] = ux[0] = 0.0
+        lu, uu = lu - U_ref, uu - U_ref
+        return lg, ug, lx, ux, lu, uu
+
+    def _linearize(self, X, U, P):
+        N = self.config.horizon
+        out = self._lin(X[:N].T, U.T, X[1:].T, P[:N].T)
+        blocks = {}
+        for i, name in enumerate(self._lin.function.name_out()):
+            rows = self._lin.function.size1_out(i)
+            # Column-major (rows, N * cols) -> (N, rows, cols).
+            blocks[name] = out[i].reshape(N, -1, rows).transpose(0, 2, 1).copy()
+        for name in ("b", "c", "qx", "qu", "cost"):
+            blocks[name] = blocks[name].reshape(N, -1)
+        q_n, qx_n, cost_n = self._lin_terminal(X[N], P[N])
+        ndx = self.ocp.ndx
+        blocks["Q"] = np.concatenate([blocks["Q"], q_n.reshape(1, ndx, ndx)], axis=0)
+        blocks["qx"] = np.vstack([blocks["qx"], qx_n])
+        cost = float(blocks["cost"].sum() + cost_n[0])
+        return blocks, cost
+
+    def _solve(self, x0, t, schedule, command, sqp_iterations, start):
+        cfg = self.config
+        quat = x0[9:13]
+        rot, pos = (np.asarray(a) for a in self._sole_fun(x0[6:]))
+        sole_yaws = np.array([np.arctan2(rot[1, 3 * f], rot[0, 3 * f]) for f in range(2)])
+        com, _ = self.ocp.dyn.f_points(x0[6:])
+        com = np.asarray(com).ravel()
+        params = self.references.update(t, schedule, command, com, x0[0:3] / self.ocp.mass,
+                                        yaw_of(quat), (pos.T, sole_yaws))
+        X, U = self._warm_start(x0, t, params)
+        iterations = 0
+        for _ in range(max(1, sqp_iterations)):
+            blocks, _ = self._linearize(X, U, params)
+            lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, U)
+            lbz, ubz = self.qp.stack_bounds(lx, ux, lu, uu)
+            sol = self.qp.solve(blocks, lbz, ubz, lg, ug)
+            iterations += sol.iterations
+            if not sol.success:
+                return self._failure(t, f"failed: QP {sol.status}", start, iterations)
+            dX, dU = self.qp.split(sol.dz)
+            X = np.asarray(self._add_map(X.T, dX.T)).T
+            U = U + dU
+            if np.max(np.abs(sol.dz)) < 1e-9:
+                break
+        if not (np.all(np.isfinite(X)) and np.all(np.isfinite(U))):
+            return self._failure(t, "failed: non-finite plan", start, iterations)
+        self._X, self._U, self._t_plan = X, U, t
+        self._schedule, self._params = schedule, params
+        result = self._result(t, X, U, params, schedule, "ok", True, iterations, start)
+        self._last = result
+        del cfg
+        return result
+
+    def evaluate(self, X, U, params, schedule):
+        """(cost, max constraint violation) of a plan for given stage parameters."""
+        N = self.config.horizon
+        _, cost = self._linearize(X, U, params)
+        gaps = np.abs(np.asarray(self._diff_map(self._step_map(X[:N].T, U.T), X[1:].T)))
+        rows = np.asarray(self._path_map(X[:N].T, U.T, params[:N].T)).T
+        lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, np.zeros_like(U))
+        viol = [gaps.max(), np.max(rows - ug, initial=0.0), np.max(lg - rows, initial=0.0),
+                np.max(U - uu, initial=0.0), np.max(lu - U, initial=0.0),
+                np.max(lx[1:, 12:], initial=0.0), np.max(-ux[1:, 12:], initial=0.0)]
+        return cost, float(max(viol))
+
+    def _result(self, t, X, U, params, schedule, status, ok, iterations, start):
+        N, nj, nc = self.config.horizon, self.ocp.nj, self.ocp.nc
+        cost, violation = self.evaluate(X, U, params, schedule)
+        forces = U[:, nj:].reshape(N, nc, 3)
+        coms = np.array([np.asarray(self.ocp.dyn.f_points(x[6:])[0]).ravel() for x in X])
+        wrenches = np.zeros((N, 2, 6))
+        per_foot = nc // 2
+        for k in range(N):
+            rot, pos = (np.asarray(a) for a in self._sole_fun(X[k, 6:]))
+            _, corners = self.ocp.dyn.f_points(X[k, 6:])
+            corners = np.asarray(corners)
+            for f in range(2):
+                r = rot[:, 3 * f:3 * f + 3]
+                fc = forces[k, f * per_foot:(f + 1) * per_foot]
+                lever = corners[:, f * per_foot:(f + 1) * per_foot].T - pos[:, f]
+                wrenches[k, f, :3] = r.T @ fc.sum(axis=0)
+                wrenches[k, f, 3:] = r.T @ np.cross(lever, fc).sum(axis=0)
+        return MpcResult(
+            ok=ok, status=status, t0=t, dt=self.config.dt,
+            solve_time=time.perf_counter() - start, qp_iterations=iterations, cost=cost,
+            constraint_violation=violation, joint_names=self.joint_names, q=X[:, 6:].copy(),
+            joint_velocities=U[:, :nj].copy(), corner_forces=forces.copy(),
+            sole_wrenches=wrenches, com=coms, momentum=X[:, :6].copy(),
+            footholds=self.references.footholds.copy()
+            if hasattr(self.references, "footholds") else np.full((2, 3), np.nan))
+
+    def _failure(self, t, reason, start, iterations=0) -> MpcResult:
+        """The previous plan shifted to t (or an empty hold) flagged as failed."""
+        last = self._last
+        if last is None:
+            nj, nc, N = self.ocp.nj, self.ocp.nc, self.config.horizon
+            q = np.tile(self.ocp.q_nominal, (N + 1, 1))
+            return MpcResult(False, reason, t, self.config.dt, time.perf_counter() - start,
+                             iterations, float("nan"), float("nan"), self.joint_names, q,
+                             np.zeros((N, nj)), np.zeros((N, nc, 3)), np.zeros((N, 2, 6)),
+                             np.full((N + 1, 3), np.nan), np.zeros((N + 1, 6)),
+                             np.full((2, 3), np.nan))
+        shift = min(max(round((t - last.t0) / last.dt), 0), self.config.horizon)
+
+        def shifted(a):
+            return np.concatenate([a[shift:], np.repeat(a[-1:], shift, axis=0)], axis=0)
+
+        return MpcResult(False, reason, t, last.dt, time.perf_counter() - start, iterations,
+                         last.cost, last.constraint_violation, last.joint_names, shifted(last.q),
+                         shifted(last.joint_velocities), shifted(last.corner_forces),
+                         shifted(last.sole_wrenches), shifted(last.com), shifted(last.momentum),
+                         last.footholds)

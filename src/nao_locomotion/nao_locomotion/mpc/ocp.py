@@ -1,0 +1,249 @@
+"""The optimal control problem of the spec, as CasADi functions of (x, u, stage parameters).
+
+Per stage k (x_k, u_k, p_k) the OCP has
+
+* dynamics ``x_{k+1} = F(x_k, u_k)`` (:mod:`nao_locomotion.mpc.dynamics`),
+* path rows ``c(x, u, p)`` with bounds switched by the contact flags σ (see
+  :func:`stage_bounds`): per sole the 6-D velocity of the sole frame (LOCAL_WORLD_ALIGNED;
+  zero in stance; in swing ``v_z + K (z − z_ref) = v_z^ref`` and ``ω_x = ω_y = 0``), then per
+  corner the inner friction pyramid ``|F_x|, |F_y| ≤ μ/√2 F_z`` (inside the exact cone
+  ``‖F_xy‖ ≤ μ F_z``); the box bounds give ``F_z ≥ 0`` in stance, ``F = 0`` in swing, joint
+  position and velocity limits,
+* least-squares cost ``Σ w r²`` of the residuals :meth:`CentroidalOcp.stage_residual`: the
+  spec's state and input tracking (momentum from the commanded twist, nominal posture,
+  zero joint velocity, even weight split) plus what makes it walk: CoM x/y, base height and
+  orientation (yaw) references integrated from the command, the hip yaw-pitch coupling, and a
+  soft foothold (x/y, yaw) for the swing foot in late swing. Terminal cost = factor × the
+  state part of the stage cost.
+
+NAO's single hip yaw-pitch motor: both hip yaw-pitch joints stay free in the model, tied by a
+stiff cost, so double support keeps 12 leg joints for 12 foot-velocity rows; the motor is
+sent their mean.
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from nao_locomotion.model import CORNER_FRAMES, SOLE_FRAMES
+from nao_locomotion.mpc.config import MpcConfig
+from nao_locomotion.mpc.dynamics import (
+    CentroidalDynamics,
+    quat_multiply,
+    rotation_error,
+    tangent_add,
+    tangent_diff,
+)
+from nao_locomotion.mpc.kinematics import SymbolicKinematics, quat_to_rotation
+
+#: Layout of the stage parameter vector p_k (per foot entries: left, right).
+P_CONTACT, P_SWING_VZ, P_SWING_ZREF = slice(0, 2), slice(2, 4), slice(4, 6)
+P_VEL, P_ANG_MOM, P_COM_XY, P_BASE_Z, P_YAW = (
+    slice(6, 9), slice(9, 12), slice(12, 14), 14, 15)
+P_FOOT_XY, P_FOOT_YAW, P_FOOT_W, P_FORCE_Z = (
+    slice(16, 20), slice(20, 22), slice(22, 24), slice(24, 26))
+N_PARAM = 26
+
+N_VEL_ROWS = 6 * len(SOLE_FRAMES)
+N_PYRAMID_ROWS = 4
+CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
+
+
+class CentroidalOcp:
+    """Dynamics, path rows and residuals of the OCP, plus their Gauss-Newton linearisation.
+
+    Decision variables of the QP are tangent steps ``δx = [δh, δp, δθ, δq_j]`` (ndx =
+    12 + nj) about a linearisation point x̄ (see :func:`tangent_add`) and ``δu``.
+    """
+
+    def __init__(self, config: MpcConfig, model, q_nominal: np.ndarray, joint_limits):
+        self.config = config
+        self.kin = SymbolicKinematics(model)
+        self.dyn = CentroidalDynamics(self.kin, CORNERS)
+        self.nx, self.nu, self.nj = self.dyn.nx, self.dyn.nu, self.dyn.nj
+        self.ndx = 12 + self.nj
+        self.nc = self.dyn.nc
+        self.ng = N_VEL_ROWS + N_PYRAMID_ROWS * self.nc
+        self.q_nominal = np.asarray(q_nominal, dtype=float)
+        self.joint_names = tuple(model.names[2:])
+        self.joint_lower, self.joint_upper, self.joint_velocity = joint_limits
+        self.mass = self.dyn.mass
+        names = self.joint_names
+        self._hyp = ((names.index("LHipYawPitch"), names.index("RHipYawPitch"))
+                     if {"LHipYawPitch", "RHipYawPitch"} <= set(names) else None)
+        self._sole_kin = [(self.kin.frame_placement(s), self.kin.frame_jacobian(s))
+                          for s in SOLE_FRAMES]
+        self._build_functions()
+
+    # ---- symbolic pieces -------------------------------------------------------------
+    def _sole_terms(self, q):
+        """Per sole: world rotation, origin and Jacobian at q (SX)."""
+        out = []
+        for (rot, pos), jac in self._sole_kin:
+            sub = ca.Function("sole", [self.kin.q], [rot, pos, jac])
+            out.append(sub(q))
+        return out
+
+    def applied_velocity(self, x, u):
+        """Generalised velocity the step applies (from h, or from h⁺ if semi-implicit)."""
+        h, q, vj, forces = self.dyn.split(x, u)
+        if self.config.semi_implicit:
+            h = h + self.config.dt * self.dyn.momentum_rate(q, forces)
+        return self.dyn.velocity(h, q, vj)
+
+    def path_rows(self, x, u, p):
+        """Path rows c(x, u, p) (ng,): sole velocities, then friction pyramid rows."""
+        q = x[6:]
+        v = self.applied_velocity(x, u)
+        rows = []
+        for foot, (_, pos, jac) in enumerate(self._sole_terms(q)):
+            twist = jac @ v
+            swing = 1 - p[P_CONTACT][foot]
+            z_feedback = self.config.swing_z_gain * swing * (pos[2] - p[P_SWING_ZREF][foot])
+            rows.append(ca.vertcat(twist[0:2], twist[2] + z_feedback, twist[3:6]))
+        mu = self.config.friction / np.sqrt(2.0)
+        forces = ca.reshape(u[self.nj:], 3, self.nc)
+        for c in range(self.nc):
+            fx, fy, fz = forces[0, c], forces[1, c], forces[2, c]
+            rows.append(ca.vertcat(fx - mu * fz, -fx - mu * fz, fy - mu * fz, -fy - mu * fz))
+        return ca.vertcat(*rows)
+
+    def state_residual(self, x, p):
+        """Weighted state residuals (cost = their squared norm)."""
+        cfg = self.config
+        h, q = x[0:6], x[6:]
+        com, _ = self.dyn.f_points(q)
+        yaw = p[P_YAW]
+        quat_ref = ca.vertcat(0, 0, ca.sin(yaw / 2), ca.cos(yaw / 2))
+        r = [
+            np.sqrt(cfg.w_linear_momentum) * (h[0:3] - self.mass * p[P_VEL]),
+            np.sqrt(cfg.w_angular_momentum) * (h[3:6] - p[P_ANG_MOM]),
+            np.sqrt(cfg.w_com_xy) * (com[0:2] - p[P_COM_XY]),
+            np.sqrt(cfg.w_base_height) * (q[2] - p[P_BASE_Z]),
+            np.sqrt(cfg.w_base_orientation) * rotation_error(q[3:7], quat_ref),
+            np.sqrt(cfg.w_joint) * (q[7:] - self.q_nominal[7:]),
+        ]
+        if self._hyp is not None:
+            r.append(np.sqrt(cfg.w_hip_coupling) * (q[7 + self._hyp[0]] - q[7 + self._hyp[1]]))
+        return ca.vertcat(*r)
+
+    def stage_residual(self, x, u, p):
+        """Weighted stage residuals: state, input and foothold terms."""
+        cfg = self.config
+        vj = u[0:self.nj]
+        forces = ca.reshape(u[self.nj:], 3, self.nc)
+        per_foot = self.nc // len(SOLE_FRAMES)
+        force_ref = ca.vertcat(*[
+            ca.vertcat(0, 0, p[P_FORCE_Z][c // per_foot]) for c in range(self.nc)])
+        r = [self.state_residual(x, p), np.sqrt(cfg.w_joint_velocity) * vj,
+             np.sqrt(cfg.w_force) * (ca.vec(forces) - force_ref)]
+        for foot, (rot, pos, _) in enumerate(self._sole_terms(x[6:])):
+            weight = ca.sqrt(p[P_FOOT_W][foot])
+            target = p[P_FOOT_XY][2 * foot:2 * foot + 2]
+            yaw = p[P_FOOT_YAW][foot]
+            yaw_error = rot[1, 0] * ca.cos(yaw) - rot[0, 0] * ca.sin(yaw)
+            r.append(weight * np.sqrt(cfg.w_foothold) * (pos[0:2] - target))
+            r.append(weight * np.sqrt(cfg.w_foot_yaw) * yaw_error)
+        return ca.vertcat(*r)
+
+    def terminal_residual(self, x, p):
+        return np.sqrt(self.config.terminal_factor) * self.state_residual(x, p)
+
+    # ---- numeric functions -----------------------------------------------------------
+    def _build_functions(self):
+        cfg = self.config
+        x, u, xn = ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("xn", self.nx)
+        p = ca.SX.sym("p", N_PARAM)
+        dx, du = ca.SX.sym("dx", self.ndx), ca.SX.sym("du", self.nu)
+        step = self.dyn.discrete(x, u, cfg.dt, cfg.semi_implicit)
+        self.f_step = ca.Function("step", [x, u], [step])
+        self.f_path = ca.Function("path", [x, u, p], [self.path_rows(x, u, p)])
+        self.f_residual = ca.Function("residual", [x, u, p], [self.stage_residual(x, u, p)])
+        self.f_terminal = ca.Function("terminal", [x, p], [self.terminal_residual(x, p)])
+        self.f_diff = ca.Function("diff", [xn, x], [tangent_diff(xn, x)])
+        self.f_add = ca.Function("add", [x, dx], [tangent_add(x, dx)])
+
+        # Linearisation about (x̄, ū): δx⁺ = A δx + B δu + b with b = F(x̄, ū) ⊖ x̄⁺.
+        xp, up = tangent_add(x, dx), u + du
+        gap = tangent_diff(self.f_step(xp, up), xn)
+        rows = self.f_path(xp, up, p)
+        res = self.f_residual(xp, up, p)
+        steps = ca.vertcat(dx, du)
+
+        def at_zero(expr):
+            return ca.substitute(expr, steps, ca.DM.zeros(steps.shape))
+
+        jx, ju = ca.jacobian(res, dx), ca.jacobian(res, du)
+        r0 = at_zero(res)
+        jx0, ju0 = at_zero(jx), at_zero(ju)
+        outputs = [
+            at_zero(ca.jacobian(gap, dx)), at_zero(ca.jacobian(gap, du)), at_zero(gap),
+            at_zero(ca.jacobian(rows, dx)), at_zero(ca.jacobian(rows, du)), at_zero(rows),
+            jx0.T @ jx0, ju0.T @ jx0, ju0.T @ ju0, jx0.T @ r0, ju0.T @ r0, ca.sumsqr(r0),
+        ]
+        self.f_linearize = ca.Function(
+            "linearize", [x, u, xn, p], [ca.densify(o) for o in outputs],
+            ["x", "u", "xn", "p"],
+            ["A", "B", "b", "C", "D", "c", "Q", "S", "R", "qx", "qu", "cost"])
+        rt = self.f_terminal(xp, p)
+        jt = at_zero(ca.jacobian(rt, dx))
+        rt0 = at_zero(rt)
+        self.f_linearize_terminal = ca.Function(
+            "linearize_terminal", [x, p],
+            [ca.densify(jt.T @ jt), ca.densify(jt.T @ rt0), ca.sumsqr(rt0)],
+            ["x", "p"], ["Q", "qx", "cost"])
+
+    # ---- bounds ----------------------------------------------------------------------
+    def stage_bounds(self, contact: np.ndarray, swing_vz: np.ndarray):
+        """Bounds of the path rows and of u for one stage.
+
+        Args:
+            contact: (2,) flags of (left, right) sole, 1 = stance.
+            swing_vz: (2,) swing z-velocity reference (m/s).
+
+        Returns:
+            (lg, ug, lu, uu) arrays.
+        """
+        big = self.config.bound_inf
+        lg, ug = np.zeros(self.ng), np.zeros(self.ng)
+        per_foot = self.nc // len(SOLE_FRAMES)
+        lu = np.r_[-self.joint_velocity, np.zeros(3 * self.nc)]
+        uu = np.r_[self.joint_velocity, np.zeros(3 * self.nc)]
+        for foot in range(len(SOLE_FRAMES)):
+            rows = slice(6 * foot, 6 * foot + 6)
+            if contact[foot] > 0.5:
+                lg[rows] = ug[rows] = 0.0
+            else:
+                lg[rows] = [-big, -big, swing_vz[foot], 0.0, 0.0, -big]
+                ug[rows] = [big, big, swing_vz[foot], 0.0, 0.0, big]
+            for c in range(foot * per_foot, (foot + 1) * per_foot):
+                pyr = slice(N_VEL_ROWS + 4 * c, N_VEL_ROWS + 4 * c + 4)
+                lg[pyr] = -big
+                ug[pyr] = 0.0 if contact[foot] > 0.5 else big
+                force = slice(self.nj + 3 * c, self.nj + 3 * c + 3)
+                if contact[foot] > 0.5:
+                    lu[force] = [-big, -big, 0.0]
+                    uu[force] = [big, big, big]
+        return lg, ug, lu, uu
+
+    def state_bounds(self):
+        """(lx, ux) of x in the raw coordinates that have limits (joints), ±inf elsewhere."""
+        big = self.config.bound_inf
+        lx = np.r_[np.full(13, -big), self.joint_lower]
+        ux = np.r_[np.full(13, big), self.joint_upper]
+        return lx, ux
+
+
+def yaw_of(quat: np.ndarray) -> float:
+    """Heading (rad) of a quaternion (x, y, z, w): the yaw of its x axis."""
+    x, y, z, w = quat
+    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+
+
+def yaw_quaternion(yaw: float) -> np.ndarray:
+    return np.array([0.0, 0.0, np.sin(yaw / 2), np.cos(yaw / 2)])
+
+
+__all__ = ["CORNERS", "N_PARAM", "CentroidalOcp", "quat_multiply", "quat_to_rotation",
+           "yaw_of", "yaw_quaternion"]

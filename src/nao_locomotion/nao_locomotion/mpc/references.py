@@ -1,0 +1,166 @@
+"""Stage references of the OCP from the command, the schedule and the estimated state.
+
+Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, rad/s).
+
+* heading ψ_k and CoM x/y path: integrated from the command starting at an internal
+  reference (kept within ``com_reference_slack`` of the estimate); with a zero command the
+  CoM reference relaxes to the centre of the sole corners, so standing loads them evenly;
+* momentum: ``l = m v_world``, ``k_z = I_zz wz``;
+* foothold of a swinging sole (Raibert / capture-point style): at its touchdown node k_td,
+  ``CoM_ref(k_td) + R_z(ψ)·(nominal offset of that sole) + v·T_swing/2 + g_cp (v_com − v)
+  √(z_com/g)``, weighted over swing progress ≥ ``foothold_window`` and at touchdown;
+* swing height reference z_ref_k integrated backwards from z = 0 at touchdown, for the
+  optional height feedback of the v_z row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.mpc.ocp import (
+    N_PARAM,
+    P_ANG_MOM,
+    P_BASE_Z,
+    P_COM_XY,
+    P_CONTACT,
+    P_FOOT_W,
+    P_FOOT_XY,
+    P_FOOT_YAW,
+    P_FORCE_Z,
+    P_SWING_VZ,
+    P_SWING_ZREF,
+    P_VEL,
+    P_YAW,
+)
+
+GRAVITY = 9.81
+
+
+@dataclass
+class ReferenceState:
+    """What the reference generator remembers between ticks."""
+
+    com_xy: np.ndarray
+    yaw: float
+    t: float
+
+
+def _rot_z(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([[c, -s], [s, c]])
+
+
+@dataclass
+class ReferenceGenerator:
+    """Builds the (N+1, N_PARAM) stage parameters each tick.
+
+    Args:
+        mass: robot mass (kg). yaw_inertia: composite I_zz about the CoM (kg m²).
+        base_height: nominal base height (m). sole_offsets: (2, 2) nominal x/y of each sole
+            relative to the CoM in the heading frame when standing evenly loaded.
+        corner_centre: (2,) x/y of the corner centroid in a sole frame (m).
+    """
+
+    mass: float
+    yaw_inertia: float
+    base_height: float
+    sole_offsets: np.ndarray
+    corner_centre: np.ndarray
+    foothold_window: float = 0.6
+    capture_gain: float = 1.0
+    slack: float = 0.03
+    state: ReferenceState | None = None
+
+    def reset(self):
+        self.state = None
+
+    def update(self, t, schedule: ContactSchedule, command, com, com_velocity, yaw, soles):
+        """Stage parameters.
+
+        Args:
+            t: time of node 0 (s). command: (vx, vy, wz) heading frame.
+            com / com_velocity: estimated CoM (3,) (m) and its velocity (3,) (m/s), world.
+            yaw: estimated base heading (rad). soles: (2, 3) sole origins (m) and their
+                yaws as a (2,) array in ``soles_yaw`` order: ``soles = (positions, yaws)``.
+        """
+        positions, sole_yaws = soles
+        vx, vy, wz = (float(c) for c in command)
+        n1, dt = schedule.contact.shape[0], schedule.dt
+        centre = np.mean([positions[f, :2] + _rot_z(sole_yaws[f]) @ self.corner_centre
+                          for f in range(2)], axis=0)
+        if self.state is None:
+            self.state = ReferenceState(com[:2].copy(), float(yaw), t)
+        st = self.state
+        elapsed = float(np.clip(t - st.t, 0.0, 0.2))
+        st.t = t
+        st.yaw = float(yaw + np.clip(_wrap(st.yaw + wz * elapsed - yaw), -0.2, 0.2))
+        moving = abs(vx) + abs(vy) + abs(wz) > 1e-6
+        if moving:
+            st.com_xy = st.com_xy + _rot_z(st.yaw) @ np.array([vx, vy]) * elapsed
+        else:
+            st.com_xy = st.com_xy + (centre - st.com_xy) * min(1.0, elapsed / 0.3)
+        st.com_xy = com[:2] + np.clip(st.com_xy - com[:2], -self.slack, self.slack)
+
+        p = np.zeros((n1, N_PARAM))
+        yaws = st.yaw + wz * dt * np.arange(n1)
+        v_world = np.array([_rot_z(y) @ np.array([vx, vy]) for y in yaws])
+        com_path = st.com_xy + np.vstack([np.zeros(2), np.cumsum(v_world[:-1] * dt, axis=0)])
+        p[:, P_CONTACT] = schedule.contact
+        p[:, P_SWING_VZ] = schedule.swing_vz * (1 - schedule.contact)
+        p[:, P_VEL.start:P_VEL.start + 2] = v_world
+        p[:, P_ANG_MOM.start + 2] = self.yaw_inertia * wz
+        p[:, P_COM_XY] = com_path
+        p[:, P_BASE_Z] = self.base_height
+        p[:, P_YAW] = yaws
+        n_stance = np.maximum(schedule.contact.sum(axis=1), 1.0)
+        p[:, P_FORCE_Z] = schedule.contact * (self.mass * GRAVITY / (4.0 * n_stance))[:, None]
+        height = max(float(com[2]), 0.05)
+        capture = self.capture_gain * (com_velocity[:2] - v_world[0]) * np.sqrt(height / GRAVITY)
+        self.footholds = np.full((2, 3), np.nan)
+        for foot in range(2):
+            self._swing_foot(p, schedule, foot, dt, positions[foot], com_path, yaws, v_world,
+                             capture)
+        return p
+
+    def _swing_foot(self, p, schedule, foot, dt, position, com_path, yaws, v_world, capture):
+        contact = schedule.contact[:, foot]
+        progress = schedule.swing_progress[:, foot]
+        vz = schedule.swing_vz[:, foot] * (1 - contact)
+        n1 = len(contact)
+        zref = np.zeros(n1)
+        k = 0
+        while k < n1:
+            if contact[k] > 0.5:
+                k += 1
+                continue
+            start = k
+            while k < n1 and contact[k] < 0.5:
+                k += 1
+            touchdown = k if k < n1 else None
+            if touchdown is not None:
+                zref[start:touchdown] = -np.cumsum(vz[start:touchdown][::-1])[::-1] * dt
+                td = touchdown
+            else:
+                zref[start:] = position[2] + np.r_[0.0, np.cumsum(vz[start:-1])] * dt
+                td = n1 - 1
+            rate = np.diff(progress[start:start + 2]).item() if k - start > 1 else 0.0
+            t_swing = dt / rate if rate > 1e-6 else 0.3
+            target = (com_path[td] + _rot_z(yaws[td]) @ self.sole_offsets[foot]
+                      + v_world[td] * t_swing / 2 + capture)
+            window = [j for j in range(start, td) if progress[j] >= self.foothold_window]
+            if touchdown is not None:
+                window.append(touchdown)
+            for j in window:
+                p[j, P_FOOT_W.start + foot] = 1.0
+                p[j, P_FOOT_XY.start + 2 * foot:P_FOOT_XY.start + 2 * foot + 2] = target
+                p[j, P_FOOT_YAW.start + foot] = yaws[td]
+            if np.isnan(self.footholds[foot, 0]):
+                self.footholds[foot] = [target[0], target[1], 0.0]
+        p[:, P_SWING_ZREF.start + foot] = zref
+
+
+def _wrap(angle: float) -> float:
+    return float((angle + np.pi) % (2 * np.pi) - np.pi)
