@@ -97,7 +97,7 @@ class TeleopKeyboard(Node):
     def publish(self) -> None:
         self.pub.publish(self.twist())
 
-    def handle(self, key: str) -> None:
+    def press(self, key: str) -> None:
         """Apply one key press and publish the resulting command."""
         if key in MOVE_KEYS:
             self.direction = MOVE_KEYS[key]
@@ -122,7 +122,7 @@ class TeleopKeyboard(Node):
                     self.direction = (0, 0, 0)
                     self.publish()
                     raise KeyboardInterrupt
-                self.handle(key)
+                self.press(key)
 
     def close(self) -> None:
         """Stop the robot and give the terminal back."""

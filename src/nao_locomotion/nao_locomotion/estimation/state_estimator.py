@@ -28,7 +28,7 @@ from nao_locomotion.estimation.base_kalman_filter import BaseKalmanFilter, Kalma
 from nao_locomotion.estimation.contact_detector import ContactDetector
 from nao_locomotion.estimation.leg_kinematics import LegKinematics, MissingJointsError
 from nao_locomotion.model import RobotModel, load_robot_model
-from nao_locomotion.parameters import Param
+from nao_locomotion.parameters import Param, ParameterError
 
 #: Parameters of the estimator (names are the state_estimator node's).
 ESTIMATOR_SCHEMA: tuple[Param, ...] = (
@@ -125,7 +125,9 @@ class StateEstimator:
     def __init__(self, params: dict, robot: RobotModel | None = None):
         self._p = dict(params)
         if not self._p["contact_off_force"] < self._p["contact_on_force"]:
-            raise ValueError("contact_off_force must be below contact_on_force")
+            raise ParameterError(
+                f"contact_off_force ({self._p['contact_off_force']} N) must be below "
+                f"contact_on_force ({self._p['contact_on_force']} N)")
         self.kinematics = LegKinematics(robot if robot is not None else load_robot_model())
         self.contacts = ContactDetector(self._p["contact_on_force"],
                                         self._p["contact_off_force"])

@@ -1,0 +1,110 @@
+"""The gait_scheduler node as a real process: schedule encoding, clamping, bad cmd_vel."""
+
+import math
+import time
+
+import numpy as np
+import pytest
+from conftest import CONFIG_DIR, wait_for
+from gait_estimation_probe import Probe
+from geometry_msgs.msg import Twist, TwistStamped
+from rosgraph_msgs.msg import Clock
+from trajectory_msgs.msg import JointTrajectory
+
+from nao_ros_common import qos
+from nao_ros_common.conversions import (
+    duration_to_seconds,
+    seconds_to_stamp,
+    stamp_to_seconds,
+)
+
+pytestmark = pytest.mark.integration
+PARAMS = ("--ros-args", "--params-file", str(CONFIG_DIR / "gait_scheduler.yaml"))
+
+
+@pytest.fixture
+def probe():
+    p = Probe("gait_probe")
+    p.subscribe(JointTrajectory, "/gait/contact_schedule", qos.COMMAND)
+    p.subscribe(TwistStamped, "/gait/cmd_vel_filtered", qos.COMMAND)
+    yield p
+    p.close()
+
+
+def twist(vx=0.0, vy=0.0, wz=0.0):
+    msg = Twist()
+    msg.linear.x, msg.linear.y, msg.angular.z = float(vx), float(vy), float(wz)
+    return msg
+
+
+def latest(probe, topic):
+    msgs = probe.messages(topic)
+    return msgs[-1] if msgs else None
+
+
+def filtered(probe):
+    msg = latest(probe, "/gait/cmd_vel_filtered")
+    return None if msg is None else (msg.twist.linear.x, msg.twist.linear.y,
+                                     msg.twist.angular.z)
+
+
+def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
+    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS)
+    cmd = probe.publisher(Twist, "/cmd_vel", qos.COMMAND)
+    assert wait_for(lambda: len(probe.messages("/gait/contact_schedule")) > 5, 20.0), \
+        node.output()
+    sch = latest(probe, "/gait/contact_schedule")
+    assert sch.joint_names == ["l_sole", "r_sole"] and len(sch.points) == 26
+    np.testing.assert_allclose([duration_to_seconds(p.time_from_start) for p in sch.points],
+                               0.02 * np.arange(26), atol=1e-9)
+    assert all(list(p.positions) == [1.0, 1.0] and list(p.velocities) == [0.0, 0.0]
+               and list(p.effort) == [0.0, 0.0] for p in sch.points)
+    stamps = [stamp_to_seconds(m.header.stamp) for m in
+              probe.messages("/gait/contact_schedule")[-5:]]
+    assert np.allclose(np.diff(stamps), 0.02, atol=0.015)
+
+    assert wait_for(lambda: cmd.get_subscription_count() > 0, 10.0)
+    cmd.publish(twist(0.5, 0.0, 1.0))   # teleop_twist_keyboard's default speeds
+    assert wait_for(lambda: filtered(probe) == pytest.approx((0.3, 0.0, 0.5)), 10.0), \
+        filtered(probe)
+    assert "clamped velocity request [0.5, 0.0, 1.0]" in node.output()
+    # Walking: the horizon holds swings with the Bezier vz and progress in (0, 1].
+    swings = [p for m in probe.messages("/gait/contact_schedule")[-20:] for p in m.points
+              if 0.0 in p.positions]
+    assert swings and all(0.0 < max(p.effort) <= 1.0 for p in swings)
+    assert any(max(p.velocities) > 0.0 for p in swings)
+    assert any(min(p.velocities) < 0.0 for p in swings)
+
+    for bad in (twist(math.nan), twist(0.1, math.inf), twist(wz=-math.inf)):
+        cmd.publish(bad)
+    time.sleep(0.5)
+    assert filtered(probe) == pytest.approx((0.3, 0.0, 0.5))
+    assert wait_for(lambda: "refused non-finite velocity request" in node.output(), 5.0)
+    cmd.publish(twist(-1e9, 1e9, -1e9))
+    assert wait_for(lambda: filtered(probe) == pytest.approx((-0.15, 0.1, -0.5)), 10.0), \
+        filtered(probe)
+    cmd.publish(twist())
+    assert wait_for(lambda: filtered(probe) == (0.0, 0.0, 0.0), 10.0)
+    # Stopped: after the last step both soles stay in stance over the whole horizon.
+    assert wait_for(lambda: all(list(p.positions) == [1.0, 1.0] for p in
+                                latest(probe, "/gait/contact_schedule").points), 5.0)
+    assert node.alive()
+
+
+def test_schedule_follows_the_simulated_clock(start_node, probe):
+    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true")
+    clock = probe.publisher(Clock, "/clock", qos.CLOCK)
+    assert wait_for(lambda: clock.get_subscription_count() > 0, 20.0), node.output()
+    time.sleep(1.0)
+    t = 5.0
+    while t < 7.0:
+        clock.publish(Clock(clock=seconds_to_stamp(t)))
+        t += 0.001
+        time.sleep(0.0005)
+    assert wait_for(lambda: len(probe.messages("/gait/contact_schedule")) > 20, 10.0)
+    stamps = np.array([stamp_to_seconds(m.header.stamp)
+                       for m in probe.messages("/gait/contact_schedule")])
+    assert np.all((stamps >= 5.0) & (stamps < 7.0))
+    # Ticks fall on the 20 ms grid of the simulated clock (to its 1 ms resolution).
+    assert np.median(np.diff(stamps)) == pytest.approx(0.02, abs=1.5e-3)
+    assert node.alive()
