@@ -20,7 +20,7 @@ class MpcConfig:
     joints: tuple[str, ...] = LEG_JOINTS  #: joints the MPC moves; the rest hold nominal
     friction: float = 0.5  #: μ of the friction cone (inner pyramid μ/√2 is imposed)
     semi_implicit: bool = False  #: q⁺ from v(h⁺) instead of the spec's explicit Euler
-    swing_z_gain: float = 10.0  #: swing foot height feedback in v_z (1/s), 0 = the spec's v_z = ref
+    swing_z_gain: float = 20.0  #: swing foot height feedback in v_z (1/s), 0 = the spec's v_z = ref
     w_linear_momentum: float = 10.0  #: (kg m/s)⁻²
     w_angular_momentum: float = 100.0  #: (kg m²/s)⁻²
     w_com_xy: float = 200.0  #: CoM x/y tracking of the reference (m⁻²)

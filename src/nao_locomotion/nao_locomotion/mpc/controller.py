@@ -27,9 +27,10 @@ from nao_locomotion.model import SOLE_FRAMES, joint_limits, load_robot_model
 from nao_locomotion.mpc.compiled import BufferedFunction, compiled_map
 from nao_locomotion.mpc.config import MpcConfig
 from nao_locomotion.mpc.kinematics import reduced_model
-from nao_locomotion.mpc.ocp import CentroidalOcp, yaw_of
+from nao_locomotion.mpc.ocp import CORNERS, CentroidalOcp, yaw_of
 from nao_locomotion.mpc.references import ReferenceGenerator
 from nao_locomotion.mpc.result import MpcResult, Observation
+from nao_locomotion.mpc.standing_pose import balanced_standing_configuration
 from nao_locomotion.mpc.structured_qp import StructuredQp
 
 __all__ = ["CentroidalMPC", "MpcResult", "Observation"]
@@ -57,7 +58,8 @@ class CentroidalMPC:
         self._full_v = [self.robot.v_index[n] for n in names]
         limits = joint_limits(self.robot)
         sel = [self.robot.joint_names.index(n) for n in names]
-        q_nominal = np.r_[q_full[:7], q_full[self._full_q]]
+        q_nominal = balanced_standing_configuration(
+            self.model, np.r_[q_full[:7], q_full[self._full_q]], SOLE_FRAMES, CORNERS)
         bounds = (limits.lower[sel], limits.upper[sel], limits.velocity[sel])
         self.ocp = ocp = CentroidalOcp(cfg, self.model, q_nominal, bounds)
         self.joint_names = names
@@ -107,6 +109,16 @@ class CentroidalMPC:
         self._t_plan = None
         self._last = None
         self.references.reset()
+
+    def standing_configuration(self, full: bool = True) -> np.ndarray:
+        """The balanced standing pose the MPC regulates to (full or reduced model q)."""
+        q_reduced = self.ocp.q_nominal
+        if not full:
+            return q_reduced.copy()
+        q = self.robot.nominal_configuration()
+        q[:7] = q_reduced[:7]
+        q[self._full_q] = q_reduced[7:]
+        return q
 
     def initial_state(self, observation: Observation) -> np.ndarray:
         """x_0 = [h_com = A(q) v, q] of the reduced model from a full or reduced estimate."""
