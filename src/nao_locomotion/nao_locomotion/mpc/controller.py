@@ -124,13 +124,13 @@ class CentroidalMPC:
         """x_0 = [h_com = A(q) v, q] of the reduced model from a full or reduced estimate."""
         q = np.asarray(observation.q, dtype=float).ravel()
         v = np.asarray(observation.v, dtype=float).ravel()
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
+            raise ValueError("observation is not finite")
         if q.size == self.robot.nq and v.size == self.robot.nv:
             q = np.r_[q[:7], q[self._full_q]]
             v = np.r_[v[:6], v[self._full_v]]
         if q.size != self.model.nq or v.size != self.model.nv:
             raise ValueError(f"observation sizes q {q.size}, v {v.size} fit no model")
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v))):
-            raise ValueError("observation is not finite")
         norm = np.linalg.norm(q[3:7])
         if not 0.5 < norm < 1.5:
             raise ValueError(f"base quaternion norm {norm:.3f}")
