@@ -251,8 +251,8 @@ class MujocoSimNode(Node):
             f"push {f.x:.1f} {f.y:.1f} {f.z:.1f} N at t = {self.sim.time:.3f} s")
 
     def _on_reset(self, _request, response):
+        # No extra publication: the next sample (a later stamp) shows the new state.
         self.sim.reset()
-        self._publish()
         self.get_logger().info(f"reset to the standing pose at t = {self.sim.time:.3f} s")
         response.success = True
         response.message = f"standing again at t = {self.sim.time:.3f} s"
