@@ -70,9 +70,12 @@ class CentroidalMPC:
         self._path_map = ocp.f_path.map(N)
         self._diff_map = ocp.f_diff.map(N)
         self._add_map = ocp.f_add.map(N + 1)
+        self._residual_map = ocp.f_residual.map(N)
+        self._points_map = ocp.dyn.f_points.map(N + 1)
         self.qp = StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
                                tol=cfg.qp_tol, inf=cfg.bound_inf)
         self._sole_fun = self._sole_function()
+        self._sole_map = self._sole_fun.map(N + 1)
         self.references = self._reference_generator(q_nominal)
         self.startup_time = time.perf_counter() - start
         self.reset()
@@ -109,6 +112,18 @@ class CentroidalMPC:
         self._t_plan = None
         self._last = None
         self.references.reset()
+
+    def snapshot(self):
+        """The controller's memory (plan, warm start, references), for :meth:`restore`."""
+        ref = self.references.state
+        ref = None if ref is None else type(ref)(ref.com_xy.copy(), ref.yaw, ref.t)
+        return (self._X, self._U, self._t_plan, self._last, ref)
+
+    def restore(self, snapshot):
+        """Return to a :meth:`snapshot` (e.g. to solve one tick twice)."""
+        self._X, self._U, self._t_plan, self._last, ref = snapshot
+        self.references.state = None if ref is None else type(ref)(ref.com_xy.copy(), ref.yaw,
+                                                                   ref.t)
 
     def standing_configuration(self, full: bool = True) -> np.ndarray:
         """The balanced standing pose the MPC regulates to (full or reduced model q)."""
@@ -214,13 +229,14 @@ class CentroidalMPC:
         params = self.references.update(t, schedule, command, com, x0[0:3] / self.ocp.mass,
                                         yaw_of(quat), (pos.T, sole_yaws))
         X, U = self._warm_start(x0, t, params)
-        iterations = 0
+        iterations, qp_time = 0, 0.0
         for _ in range(max(1, sqp_iterations)):
             blocks, _ = self._linearize(X, U, params)
             lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, U)
             lbz, ubz = self.qp.stack_bounds(lx, ux, lu, uu)
             sol = self.qp.solve(blocks, lbz, ubz, lg, ug)
             iterations += sol.iterations
+            qp_time += sol.solve_time
             if not sol.success:
                 return self._failure(t, f"failed: QP {sol.status}", start, iterations)
             dX, dU = self.qp.split(sol.dz)
@@ -233,6 +249,7 @@ class CentroidalMPC:
         self._X, self._U, self._t_plan = X, U, t
         self._schedule, self._params = schedule, params
         result = self._result(t, X, U, params, schedule, "ok", True, iterations, start)
+        result.extras["qp_time"] = qp_time
         self._last = result
         del cfg
         return result
@@ -240,7 +257,9 @@ class CentroidalMPC:
     def evaluate(self, X, U, params, schedule):
         """(cost, max constraint violation) of a plan for given stage parameters."""
         N = self.config.horizon
-        _, cost = self._linearize(X, U, params)
+        residuals = np.asarray(self._residual_map(X[:N].T, U.T, params[:N].T))
+        terminal = np.asarray(self.ocp.f_terminal(X[N], params[N]))
+        cost = float(np.sum(residuals**2) + np.sum(terminal**2))
         gaps = np.abs(np.asarray(self._diff_map(self._step_map(X[:N].T, U.T), X[1:].T)))
         rows = np.asarray(self._path_map(X[:N].T, U.T, params[:N].T)).T
         lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, np.zeros_like(U))
@@ -253,19 +272,20 @@ class CentroidalMPC:
         N, nj, nc = self.config.horizon, self.ocp.nj, self.ocp.nc
         cost, violation = self.evaluate(X, U, params, schedule)
         forces = U[:, nj:].reshape(N, nc, 3)
-        coms = np.array([np.asarray(self.ocp.dyn.f_points(x[6:])[0]).ravel() for x in X])
+        com, corners = (np.asarray(a) for a in self._points_map(X[:, 6:].T))
+        coms = com.T
+        corners = corners.reshape(3, N + 1, nc)[:, :N].transpose(1, 2, 0)  # (N, nc, 3)
+        rot, pos = (np.asarray(a) for a in self._sole_map(X[:, 6:].T))
+        rot = rot.reshape(3, N + 1, 2, 3)[:, :N]  # [row, node, sole, col]
+        pos = pos.reshape(3, N + 1, 2)[:, :N].transpose(1, 2, 0)  # (N, 2, 3)
         wrenches = np.zeros((N, 2, 6))
         per_foot = nc // 2
-        for k in range(N):
-            rot, pos = (np.asarray(a) for a in self._sole_fun(X[k, 6:]))
-            _, corners = self.ocp.dyn.f_points(X[k, 6:])
-            corners = np.asarray(corners)
-            for f in range(2):
-                r = rot[:, 3 * f:3 * f + 3]
-                fc = forces[k, f * per_foot:(f + 1) * per_foot]
-                lever = corners[:, f * per_foot:(f + 1) * per_foot].T - pos[:, f]
-                wrenches[k, f, :3] = r.T @ fc.sum(axis=0)
-                wrenches[k, f, 3:] = r.T @ np.cross(lever, fc).sum(axis=0)
+        for f in range(2):
+            fc = forces[:, f * per_foot:(f + 1) * per_foot]
+            lever = corners[:, f * per_foot:(f + 1) * per_foot] - pos[:, f, None]
+            r_t = rot[:, :, f].transpose(1, 2, 0)  # (N, col, row) = R^T
+            wrenches[:, f, :3] = np.einsum("kij,kj->ki", r_t, fc.sum(axis=1))
+            wrenches[:, f, 3:] = np.einsum("kij,kj->ki", r_t, np.cross(lever, fc).sum(axis=1))
         return MpcResult(
             ok=ok, status=status, t0=t, dt=self.config.dt,
             solve_time=time.perf_counter() - start, qp_iterations=iterations, cost=cost,

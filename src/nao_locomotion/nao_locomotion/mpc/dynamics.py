@@ -59,6 +59,16 @@ def quat_exp(rotation_vector):
     return ca.vertcat(0.5 * sinc * rotation_vector, cos)
 
 
+def inverse_3x3(m):
+    """Inverse of a 3x3 matrix by cofactors (twice differentiable, unlike a pivoting solve)."""
+    cof = ca.vertcat(*[ca.horzcat(*[
+        m[(i + 1) % 3, (j + 1) % 3] * m[(i + 2) % 3, (j + 2) % 3]
+        - m[(i + 1) % 3, (j + 2) % 3] * m[(i + 2) % 3, (j + 1) % 3] for j in range(3)])
+        for i in range(3)])
+    det = m[0, 0] * cof[0, 0] + m[0, 1] * cof[0, 1] + m[0, 2] * cof[0, 2]
+    return cof.T / det
+
+
 def quat_conjugate(q):
     return ca.vertcat(-q[0:3], q[3])
 
@@ -97,7 +107,7 @@ class CentroidalDynamics:
         hb = h - self._cmm[:, 6:] @ vj
         # A_b's angular block is I_c R_b: read I_c from it instead of summing inertias again.
         inertia_com = self._cmm[3:6, 3:6] @ rb.T
-        omega_world = ca.solve(inertia_com, hb[3:6])
+        omega_world = inverse_3x3(inertia_com) @ hb[3:6]
         v_lin_world = hb[0:3] / self.mass - ca.cross(omega_world, self._com - kin.q[0:3])
         vb = ca.vertcat(rb.T @ v_lin_world, rb.T @ omega_world)
         return ca.Function("base_velocity", [h, kin.q, vj], [vb])

@@ -139,7 +139,7 @@ class CentroidalOcp:
         r = [self.state_residual(x, p), np.sqrt(cfg.w_joint_velocity) * vj,
              np.sqrt(cfg.w_force) * (ca.vec(forces) - force_ref)]
         for foot, (rot, pos, _) in enumerate(self._sole_terms(x[6:])):
-            weight = ca.sqrt(p[P_FOOT_W][foot])
+            weight = p[P_FOOT_W][foot]  # 0 or 1: the square root is itself
             target = p[P_FOOT_XY][2 * foot:2 * foot + 2]
             yaw = p[P_FOOT_YAW][foot]
             yaw_error = rot[1, 0] * ca.cos(yaw) - rot[0, 0] * ca.sin(yaw)

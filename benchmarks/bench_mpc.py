@@ -1,0 +1,124 @@
+"""Benchmark of the centroidal MPC: real-time iteration vs IPOPT on the same OCP.
+
+A walking-in-place schedule (0.1 s double support, 0.3 s swing, alternating, 2 cm) is
+run for ``TICKS`` control periods with the MPC's own model as the plant (the first
+planned input applied to the nonlinear dynamics, plus estimation-like noise). Per tick
+the solve time, QP iterations and constraint violation are recorded; at a few ticks the
+same OCP is solved to convergence (Gauss-Newton SQP to 1e-9 and IPOPT, exact Hessian)
+and the RTI plan's distance to it is reported. Prints ONE JSON line.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+
+from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
+from nao_locomotion.mpc.ipopt_reference import IpoptReference
+
+TICKS = 150
+REFERENCE_TICKS = (40, 80, 120)
+DOUBLE, SWING, HEIGHT = 0.1, 0.3, 0.02
+
+
+def walking_schedule(t0: float, horizon: int, dt: float) -> ContactSchedule:
+    """Alternating steps in place, starting with 0.2 s of double support at t = 0."""
+    times = t0 + dt * np.arange(horizon + 1)
+    contact = np.ones((horizon + 1, 2))
+    vz = np.zeros((horizon + 1, 2))
+    progress = np.zeros((horizon + 1, 2))
+    period = DOUBLE + SWING
+    for k, t in enumerate(times):
+        phase = t - 0.2
+        if phase < 0:
+            continue
+        step = int(phase // period)
+        s = (phase - step * period - DOUBLE) / SWING
+        if 0 <= s < 1:
+            foot = step % 2
+            contact[k, foot] = 0.0
+            progress[k, foot] = s
+            vz[k, foot] = HEIGHT * 16 * (2 * s * (1 - s) ** 2 - 2 * s**2 * (1 - s)) / SWING
+    return ContactSchedule(t0, dt, contact, vz, progress)
+
+
+def observation_from_state(mpc, x, rng, noise=True):
+    """Full-model estimate (q, v) whose reduced state is x, with a little noise."""
+    q_red = x[6:].copy()
+    v_red = np.asarray(mpc.ocp.dyn.velocity(x[:6], q_red, np.zeros(mpc.ocp.nj))).ravel()
+    if noise:
+        q_red[7:] += rng.normal(scale=1e-3, size=q_red.size - 7)
+        v_red += rng.normal(scale=0.01, size=v_red.size)
+    q = mpc.standing_configuration()
+    q[:7] = q_red[:7]
+    q[mpc._full_q] = q_red[7:]
+    v = np.zeros(mpc.robot.nv)
+    v[:6] = v_red[:6]
+    v[mpc._full_v] = v_red[6:]
+    return Observation(q, v)
+
+
+def main():
+    config = MpcConfig()
+    start = time.perf_counter()
+    mpc = CentroidalMPC(config)
+    startup = time.perf_counter() - start
+    ipopt = IpoptReference(mpc)
+    rng = np.random.default_rng(0)
+    N, dt = config.horizon, config.dt
+    x = np.r_[np.zeros(6), mpc.standing_configuration(full=False)]
+    times, iters, viols, failures, qp_times = [], [], [], 0, []
+    rti_errors, sqp_errors, ipopt_times, ipopt_iters, ipopt_errors = [], [], [], [], []
+    for tick in range(TICKS):
+        t = tick * dt
+        schedule = walking_schedule(t, N, dt)
+        obs = observation_from_state(mpc, x, rng)
+        before = mpc.snapshot()
+        tick_start = time.perf_counter()
+        result = mpc.step(obs, t, schedule)
+        times.append(time.perf_counter() - tick_start)
+        iters.append(result.qp_iterations)
+        qp_times.append(result.extras.get("qp_time", np.nan))
+        viols.append(result.constraint_violation)
+        failures += not result.ok
+        if tick in REFERENCE_TICKS:
+            after = mpc.snapshot()
+            mpc.restore(before)
+            converged = mpc.step(obs, t, schedule, sqp_iterations=30)
+            x0 = np.r_[converged.momentum[0], converged.q[0]]
+            X, _, wall, it, ok = ipopt.solve(x0, mpc._params, schedule, mpc._X, mpc._U)
+            mpc.restore(after)
+            ipopt_times.append(wall)
+            ipopt_iters.append(it)
+            ipopt_errors.append(float(np.abs(X[:, 6:] - converged.q).max()) if ok else np.nan)
+            rti_errors.append(float(np.abs(result.q - converged.q).max()))
+            sqp_errors.append(float(np.abs(result.corner_forces - converged.corner_forces).max()))
+        u0 = np.r_[result.joint_velocities[0], result.corner_forces[0].ravel()]
+        x = np.asarray(mpc.ocp.f_step(x, u0)).ravel()
+    ms = 1e3 * np.array(times)
+    median = float(np.median(ms))
+    ipopt_median = 1e3 * float(np.median(ipopt_times))
+    print(json.dumps({
+        "bench": "mpc", "solver": "RTI: compiled Gauss-Newton linearisation + HPIPM (CasADi)",
+        "N": N, "dt": dt, "joints": len(config.joints), "variables": mpc.qp.nz,
+        "constraints": mpc.qp.na, "ticks": TICKS, "failures": failures,
+        "median_ms": round(median, 2), "p95_ms": round(float(np.percentile(ms, 95)), 2),
+        "max_ms": round(float(ms.max()), 2),
+        "qp_ms_median": round(1e3 * float(np.median(qp_times)), 2),
+        "qp_iterations_median": float(np.median(iters)), "qp_iterations_max": int(max(iters)),
+        "constraint_violation_max": float(max(viols)),
+        "rti_vs_converged_q_max_rad": max(rti_errors),
+        "rti_vs_converged_force_max_N": max(sqp_errors),
+        "startup_s": round(startup, 2),
+        "ipopt_exact_hessian_median_ms": round(ipopt_median, 1),
+        "ipopt_iterations": ipopt_iters,
+        "ipopt_vs_sqp_q_max_rad": max(ipopt_errors),
+        "ratio_ipopt_to_rti_median": round(ipopt_median / median, 1),
+    }))
+
+
+if __name__ == "__main__":
+    main()
