@@ -1,0 +1,228 @@
+"""recorder: record topics, raw (serialized), to a rosbag2-compatible MCAP bag directory.
+
+Subscribes to every topic (or the ``topics`` parameter's list) as soon as it has a
+publisher, discovering new topics every ``discovery_period``; each message is stored with
+its CDR bytes, log time = the node's clock (sim time under ``use_sim_time``) and publish
+time = the publisher's source timestamp. SIGINT/SIGTERM finalise the bag; after SIGKILL
+``recorder --repair DIR`` completes it (see docs/recording.md for the loss bound).
+
+Usage:  recorder [--ros-args -p output_dir:=DIR ...]      record
+        recorder --repair DIR                              repair a killed recording
+"""
+
+from __future__ import annotations
+
+import datetime
+import pathlib
+import sys
+
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+
+from nao_locomotion.bag import BagError, BagWriter, MessageDefinitionError, repair_bag
+from nao_locomotion.parameters import Param, ParameterError
+from nao_mpc_ros.bag_io.ros_types import bag_qos, message_class, subscription_qos
+from nao_ros_common.parameters import declare_schema
+from nao_ros_common.runner import run_node
+
+RECORDER_SCHEMA = (
+    Param("output_dir", "", "", "bag directory to create; empty = runs/<UTC timestamp>"),
+    Param("topics", "", "", "topics to record, comma separated; empty = all topics"),
+    Param("exclude_topics", "/parameter_events", "", "topics never recorded, comma separated"),
+    Param("discovery_period", 0.5, "s", "period of the search for new topics", 0.05, 60.0),
+    Param("queue_depth", 1000, "messages", "subscription history depth per topic", 1, 100000),
+    Param("compression", "zstd", "", "chunk compression", choices=("zstd", "lz4", "none")),
+    Param("compression_level", 1, "", "compressor level (zstd 1..19, lz4 0..16)", 0, 19),
+    Param("chunk_size", 1048576, "bytes", "uncompressed chunk size", 4096, 1 << 30),
+    Param("max_chunk_age", 0.5, "s", "an open chunk older than this is written (crash bound)",
+          0.01, 60.0),
+    Param("flush_period", 0.1, "s", "period of the check for a chunk to write", 0.01, 10.0),
+    Param("fsync", False, "", "fsync after every chunk (survive power loss)"),
+    Param("min_free_space", 50.0, "MB", "refuse to start / stop cleanly below this free space",
+          0.0, 1e7),
+    Param("status_period", 5.0, "s", "period of the progress log line", 0.5, 3600.0),
+)
+
+
+def default_bag_dir() -> pathlib.Path:
+    """``runs/<UTC timestamp>`` relative to the working directory."""
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%SZ")
+    return pathlib.Path("runs") / stamp
+
+
+def split_topics(value: str) -> list[str]:
+    """``"/a, /b /c"`` -> ``["/a", "/b", "/c"]`` (names made absolute)."""
+    names = [t for t in value.replace(",", " ").split() if t]
+    return [t if t.startswith("/") else "/" + t for t in names]
+
+
+class RecorderNode(Node):
+    """Records raw messages into a :class:`BagWriter`; see the module docstring."""
+
+    def __init__(self):
+        super().__init__("recorder")
+        self.params = p = declare_schema(self, RECORDER_SCHEMA)
+        self.exit_status = 0
+        self.bag_dir = pathlib.Path(p["output_dir"]) if p["output_dir"] else default_bag_dir()
+        self._wanted = set(split_topics(p["topics"]))
+        self._excluded = set(split_topics(p["exclude_topics"]))
+        try:
+            self.writer = BagWriter(
+                self.bag_dir, compression=p["compression"],
+                compression_level=p["compression_level"], chunk_size=p["chunk_size"],
+                max_chunk_age=p["max_chunk_age"], fsync=p["fsync"],
+                min_free_bytes=int(p["min_free_space"] * 1e6))
+        except BagError as exc:
+            raise ParameterError(f"cannot record: {exc}") from exc
+        self._recorded: dict[str, object] = {}
+        self._skipped: set[str] = set()
+        self._last_sequence: dict[str, int] = {}
+        self._publisher_count: dict[str, int] = {}
+        #: Messages a single-publisher topic's sequence numbers show as never received.
+        self.drops: dict[str, int] = {}
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(p["discovery_period"], self.discover, clock=steady)
+        self.create_timer(p["flush_period"], self._flush, clock=steady)
+        self.create_timer(p["status_period"], self._status, clock=steady)
+        self.get_logger().info(f"recording to {self.bag_dir.resolve()}")
+        self.discover()
+
+    # -- discovery --------------------------------------------------------------------------
+    def _selected(self, topic: str) -> bool:
+        if topic in self._excluded:
+            return False
+        return not self._wanted or topic in self._wanted
+
+    def discover(self) -> None:
+        """Subscribe to selected topics that have publishers and are not recorded yet."""
+        if self.writer.closed:
+            return
+        for topic, types in self.get_topic_names_and_types():
+            publishers = self.get_publishers_info_by_topic(topic)
+            self._publisher_count[topic] = len(publishers)
+            if topic in self._recorded or topic in self._skipped:
+                continue
+            if not self._selected(topic) or not publishers:
+                continue
+            self._subscribe(topic, types, publishers)
+
+    def _subscribe(self, topic: str, types: list[str], publishers) -> None:
+        type_name = types[0]
+        if len(types) > 1:
+            self.get_logger().warning(f"{topic} has several types {types}: recording {type_name}")
+        try:
+            msg_class = message_class(type_name)
+            channel = self.writer.add_topic(topic, type_name,
+                                            [bag_qos(p.qos_profile) for p in publishers])
+        except (ImportError, MessageDefinitionError) as exc:
+            self.get_logger().error(f"not recording {topic}: unknown type {type_name} ({exc})")
+            self._skipped.add(topic)
+            return
+        except BagError as exc:
+            self._stop(str(exc))
+            return
+        qos = subscription_qos(publishers, self.params["queue_depth"])
+        self._recorded[topic] = self.create_subscription(
+            msg_class, topic, self._callback(topic, channel), qos, raw=True)
+        self.get_logger().info(f"recording {topic} [{type_name}]")
+
+    def _callback(self, topic: str, channel: int):
+        clock = self.get_clock()
+        writer = self.writer
+
+        def on_message(data: bytes, info: dict) -> None:
+            sequence = info.get("publication_sequence_number") or 0
+            self._count_gap(topic, sequence)
+            try:
+                writer.write(channel, clock.now().nanoseconds, data,
+                             info.get("source_timestamp"), sequence)
+            except BagError as exc:
+                self._stop(str(exc))
+
+        return on_message
+
+    def _count_gap(self, topic: str, sequence: int) -> None:
+        # Sequence numbers are per publisher; gaps only mean loss with a single publisher.
+        last = self._last_sequence.get(topic)
+        self._last_sequence[topic] = sequence
+        if last is not None and sequence > last + 1 and self._publisher_count.get(topic) == 1:
+            self.drops[topic] = self.drops.get(topic, 0) + sequence - last - 1
+
+    # -- periodic work, stop ----------------------------------------------------------------
+    def _flush(self) -> None:
+        if self.writer.closed:
+            return
+        try:
+            self.writer.flush_if_due()
+        except BagError as exc:
+            self._stop(str(exc))
+
+    def _status(self) -> None:
+        dropped = ", ".join(f"{t} {n}" for t, n in sorted(self.drops.items()))
+        self.get_logger().info(f"{self.writer.message_count} messages on "
+                               f"{len(self._recorded)} topics; dropped: {dropped or 'none'}")
+
+    def _stop(self, reason: str) -> None:
+        """Stop recording cleanly after a write failure and end the process (status 1)."""
+        if self.writer.closed:
+            return
+        self.get_logger().error(f"recording stopped: {reason}")
+        self.exit_status = 1
+        self.close()
+        self.context.try_shutdown()
+
+    def close(self) -> None:
+        """Finalise the bag (MCAP summary + metadata.yaml); safe to call twice."""
+        if self.writer.closed:
+            return
+        for sub in self._recorded.values():
+            self.destroy_subscription(sub)
+        self._recorded.clear()
+        try:
+            metadata = self.writer.close()
+        except BagError as exc:
+            self.get_logger().error(str(exc))
+            self.exit_status = 1
+            return
+        self.get_logger().info(
+            f"bag {self.bag_dir} closed: {metadata.message_count} messages, "
+            f"{len(metadata.topics)} topics, {sum(self.drops.values())} dropped")
+
+
+def repair_main(bag_dir: str) -> int:
+    """``recorder --repair DIR``: complete a killed recording; prints what was kept."""
+    try:
+        report = repair_bag(bag_dir)
+    except (BagError, OSError) as exc:
+        print(f"repair failed: {exc}", file=sys.stderr)
+        return 1
+    action = "reindexed" if report.rewritten else "already complete;"
+    print(f"{report.mcap_path}: {action} metadata.yaml written, "
+          f"{report.metadata.message_count} messages on {len(report.metadata.topics)} topics")
+    for topic in report.metadata.topics:
+        print(f"  {topic.name} [{topic.type}]: {topic.message_count}")
+    for note in report.notes:
+        print(f"  note: {note}")
+    return 0
+
+
+def main(args: list[str] | None = None) -> int:
+    argv = list(sys.argv if args is None else args)
+    if "--repair" in argv:
+        index = argv.index("--repair")
+        if index + 1 >= len(argv):
+            print("usage: recorder --repair BAG_DIR", file=sys.stderr)
+            return 2
+        return repair_main(argv[index + 1])
+    nodes: list[RecorderNode] = []
+
+    def factory() -> RecorderNode:
+        nodes.append(RecorderNode())
+        return nodes[-1]
+
+    status = run_node(factory, argv)
+    return status or (nodes[0].exit_status if nodes else 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
