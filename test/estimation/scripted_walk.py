@@ -16,7 +16,13 @@ import numpy as np
 import pinocchio as pin
 
 from nao_locomotion.estimation import EstimatorObservation, quaternion_from_rotation
-from nao_locomotion.model import IMU_FRAME, MOTOR_JOINTS, SOLE_FRAMES, load_robot_model
+from nao_locomotion.model import (
+    CORNER_FRAMES,
+    IMU_FRAME,
+    MOTOR_JOINTS,
+    SOLE_FRAMES,
+    load_robot_model,
+)
 
 LEG_IK_JOINTS = {
     "l_sole": ("LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch", "LAnkleRoll"),
@@ -146,8 +152,9 @@ def make_walk(duration=4.0, rate=500.0, speed=0.1, swing=0.3, double_support=0.1
                         motor_q, motor_v, imu_gyro, imu_accel, forces)
 
 
-def _solve_leg(robot, data, q, sole, target, iterations=8):
-    """Newton IK on the five leg joints: sole at ``target``, sole flat (roll, pitch 0)."""
+def _solve_leg(robot, data, q, sole, target, iterations=8, rotation=None):
+    """Newton IK on the five leg joints: sole at ``target`` with the roll and pitch of
+    ``rotation`` (world; None = flat)."""
     model = robot.model
     fid = robot.frame_id(sole)
     iv = [robot.v_index[j] for j in LEG_IK_JOINTS[sole]]
@@ -157,10 +164,70 @@ def _solve_leg(robot, data, q, sole, target, iterations=8):
         pin.updateFramePlacements(model, data)
         oMf = data.oMf[fid]
         err_p = target - oMf.translation
-        err_r = -np.array(pin.log3(oMf.rotation))
+        goal = np.eye(3) if rotation is None else rotation
+        err_r = np.array(pin.log3(goal @ oMf.rotation.T))
         err = np.concatenate([err_p, err_r[:2]])
         if np.linalg.norm(err) < 1e-10:
             break
         J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
         Jl = np.vstack([J[:3, iv], J[3:5, iv]])
         q[iq] += np.linalg.solve(Jl, err)
+
+
+def make_heel_lift(duration=1.0, rate=500.0, angle=0.2):
+    """Stand on the left sole while it rolls about its front edge (heel rising).
+
+    The right sole is in the air; the base moves a little while the left leg pitches
+    the sole up about its toe line, which stays on the floor. Returns (walk, toe_x),
+    ``toe_x`` the toe line's x in the sole frame. The IMU is taken at the torso origin.
+    """
+    robot = load_robot_model()
+    model = robot.model
+    data = model.createData()
+    q = robot.nominal_configuration()
+    pin.framesForwardKinematics(model, data, q)
+    upper_x = _toe_x(robot, data)
+    sole0 = np.array([data.oMf[robot.frame_id(f)].translation for f in SOLE_FRAMES])
+    toe = sole0[0] + [upper_x, 0.0, 0.0]
+    dt = 1.0 / rate
+    t = np.arange(0.0, duration, dt)
+    n = t.size
+    theta = angle * 0.5 * (1 - np.cos(np.pi * t / duration))
+    # The base sinks and tips a little too, so the kinematics is not trivial.
+    positions = q[:3] + np.outer(np.sin(np.pi * t / duration), [0.01, 0.005, -0.01])
+    rotations = np.array([_rpy(0.02 * np.sin(np.pi * tt / duration), 0.0) for tt in t])
+    soles = np.empty((n, 2, 3))
+    sole_rot = np.empty((n, 3, 3))
+    q_joint = np.empty((n, model.nq - 7))
+    for i in range(n):
+        Rf = _rpy(0.0, theta[i])   # positive pitch about y: heel rises
+        soles[i, 0] = toe - Rf @ np.array([upper_x, 0.0, 0.0])
+        soles[i, 1] = sole0[1] + [0.0, 0.0, 0.03]
+        sole_rot[i] = Rf
+        q[:3] = positions[i]
+        q[3:7] = quaternion_from_rotation(rotations[i])
+        _solve_leg(robot, data, q, "l_sole", soles[i, 0], rotation=Rf)
+        _solve_leg(robot, data, q, "r_sole", soles[i, 1])
+        q_joint[i] = q[7:]
+    velocity = np.gradient(positions, dt, axis=0)
+    accel = np.gradient(velocity, dt, axis=0)
+    omega_world = np.array([np.array(pin.log3(rotations[min(i + 1, n - 1)]
+                                              @ rotations[max(i - 1, 0)].T))
+                            / ((min(i + 1, n - 1) - max(i - 1, 0)) * dt) for i in range(n)])
+    omega_torso = np.einsum("nji,nj->ni", rotations, omega_world)
+    motor_q = np.array([[qj[robot.q_index[j] - 7] for j in MOTOR_JOINTS] for qj in q_joint])
+    motor_v = np.gradient(motor_q, dt, axis=0)
+    imu_accel = np.einsum("nji,nj->ni", rotations, accel - G)
+    weight = robot.mass * 9.81
+    forces = np.tile([weight, 0.0], (n, 1))
+    stance = np.tile([True, False], (n, 1))
+    walk = ScriptedWalk(t, positions, velocity, rotations, omega_torso, stance, soles,
+                        motor_q, motor_v, omega_torso, imu_accel, forces)
+    return walk, upper_x
+
+
+def _toe_x(robot, data):
+    """x of the left sole's front edge in its frame (from the corner frames)."""
+    sole = data.oMf[robot.frame_id("l_sole")]
+    return max(sole.actInv(data.oMf[robot.frame_id(c)]).translation[0]
+               for c in CORNER_FRAMES["l_sole"])

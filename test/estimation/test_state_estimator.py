@@ -1,8 +1,10 @@
 """The estimator against a scripted kinematic walk (pinocchio IK, analytic base motion)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
-from scripted_walk import make_walk
+from scripted_walk import make_heel_lift, make_walk
 
 from nao_locomotion.estimation import ESTIMATOR_SCHEMA, StateEstimator, rotation_from_quaternion
 from nao_locomotion.model import MOTOR_JOINTS, load_robot_model
@@ -124,3 +126,25 @@ def test_clock_going_back_or_a_gap_restarts_the_filter(robot, walk):
     s = est.step(walk.observation(10), float(walk.t[10]))             # clock reset
     assert s.valid
     np.testing.assert_allclose(s.position, restart_position(10), atol=2e-3)
+
+
+def test_a_sole_rolling_on_its_toe_is_not_read_as_base_motion(robot):
+    """With the centre of pressure at the toe line, the rolling sole's toe is the static
+    point; taking the sole origin instead would read the heel rise as base motion."""
+    lift, toe_x = make_heel_lift(angle=0.2)
+    errors = {}
+    for with_cop in (True, False):
+        est = StateEstimator(validate(ESTIMATOR_SCHEMA), robot)
+        states = []
+        for k in range(lift.t.size):
+            obs = lift.observation(k)
+            if with_cop:
+                torque = np.array([[0.0, -toe_x * lift.forces[k, 0]], [0.0, 0.0]])
+                obs = dataclasses.replace(obs, sole_torque=torque)
+            states.append(est.step(obs, float(lift.t[k])))
+        pos = np.array([s.position for s in states])
+        errors[with_cop] = (velocity_rmse(states, lift),
+                            np.max(np.abs(pos[:, 2] - lift.base_position[:, 2])))
+    rmse, height_error = errors[True]
+    assert np.all(rmse < 3e-3) and height_error < 2e-3, errors[True]
+    assert errors[False][0][2] > 5 * rmse[2] and errors[False][1] > 0.01

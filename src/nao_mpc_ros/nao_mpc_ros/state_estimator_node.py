@@ -1,7 +1,8 @@
 """``state_estimator``: base pose and twist from /imu, /joint_states and the foot wrenches.
 
 Subscribes ``/imu`` (sensor_msgs/Imu), ``/joint_states`` (sensor_msgs/JointState),
-``/l_foot/wrench`` and ``/r_foot/wrench`` (geometry_msgs/WrenchStamped, sole frame).
+``/l_foot/wrench`` and ``/r_foot/wrench`` (geometry_msgs/WrenchStamped, sole frame:
+force z = normal force, torque x/y about the sole origin = centre of pressure).
 Messages are matched by stamp into samples; each sample is one
 :class:`~nao_locomotion.estimation.StateEstimator` step. Publishes, stamped with the
 sample's time:
@@ -28,6 +29,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, JointState
 
 from nao_locomotion.estimation import (
@@ -54,6 +56,10 @@ NODE_SCHEMA: tuple[Param, ...] = (
 )
 STREAMS = ("joint_states", "imu", "l_foot", "r_foot")
 THROTTLE = 2.0
+#: The sensor profile with a deeper queue: the simulator sends a control period's
+#: samples in one burst, and a late sample is still worth fusing.
+SENSOR_IN = QoSProfile(depth=200, reliability=qos.SENSOR.reliability,
+                       history=qos.SENSOR.history)
 
 
 def _block(cov: np.ndarray | None) -> np.ndarray:
@@ -77,12 +83,12 @@ class StateEstimatorNode(Node):
         self.contact_pub = self.create_publisher(JointState, "/state_estimate/contacts",
                                                  qos.SENSOR)
         self.create_subscription(JointState, "/joint_states",
-                                 lambda m: self._on("joint_states", m), qos.SENSOR)
-        self.create_subscription(Imu, "/imu", lambda m: self._on("imu", m), qos.SENSOR)
+                                 lambda m: self._on("joint_states", m), SENSOR_IN)
+        self.create_subscription(Imu, "/imu", lambda m: self._on("imu", m), SENSOR_IN)
         self.create_subscription(WrenchStamped, "/l_foot/wrench",
-                                 lambda m: self._on("l_foot", m), qos.SENSOR)
+                                 lambda m: self._on("l_foot", m), SENSOR_IN)
         self.create_subscription(WrenchStamped, "/r_foot/wrench",
-                                 lambda m: self._on("r_foot", m), qos.SENSOR)
+                                 lambda m: self._on("r_foot", m), SENSOR_IN)
         self._received = dict.fromkeys(STREAMS)
         self._started = time.monotonic()
         self._dropped_reported = 0
@@ -109,8 +115,11 @@ class StateEstimatorNode(Node):
             imu_orientation=np.array([o.x, o.y, o.z, o.w]),
             imu_angular_velocity=np.array([w.x, w.y, w.z]),
             imu_linear_acceleration=np.array([a.x, a.y, a.z]),
-            sole_normal_force=np.array([sample.messages["l_foot"].wrench.force.z,
-                                        sample.messages["r_foot"].wrench.force.z]),
+            sole_normal_force=np.array([sample.messages[k].wrench.force.z
+                                        for k in ("l_foot", "r_foot")]),
+            sole_torque=np.array([[sample.messages[k].wrench.torque.x,
+                                   sample.messages[k].wrench.torque.y]
+                                  for k in ("l_foot", "r_foot")]),
             orientation_covariance=_imu_covariance(imu.orientation_covariance))
         state = self.estimator.step(obs, sample.t)
         if not state.valid:

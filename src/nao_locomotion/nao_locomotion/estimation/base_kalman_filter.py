@@ -11,11 +11,14 @@ orientation taken as known (from the IMU):
   follows its kinematics and is right when it lands;
 * measurements per sole: its position relative to the torso from leg kinematics,
   ``s_i - p = R r_i`` (always, noise ``kinematic_position_noise``); in stance also the
-  base velocity implied by a static sole, ``v = -R (w x r_i + r_dot_i)``, and the sole's
-  height on the floor, ``s_i,z = 0``.
+  base velocity implied by a static contact point ``c_i`` of that sole (the centre of
+  pressure: the point a rolling foot turns about), ``v = -R (w x r_c + r_dot_c)``, and
+  the base height that puts that point on the floor, ``p_z = -(R r_c)_z``.
 
 Horizontal position is observable only through integration (it drifts slowly, as in
 every proprioceptive estimator); height is anchored by the stance soles on z = 0.
+Without a centre of pressure (unloaded sole, no torque measurement) the contact point
+is the sole frame's origin.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ class KalmanNoise:
         swing_foot: random walk of a sole in swing (m/sqrt(s)).
         kinematic_position: sole position relative to the torso (m).
         kinematic_velocity: base velocity implied by a stance sole (m/s).
-        foot_height: height of a stance sole above the floor (m).
+        foot_height: height of a stance sole's contact point above the floor (m).
     """
 
     accel: float
@@ -95,12 +98,15 @@ class BaseKalmanFilter:
         self.P = A @ self.P @ A.T + Q
 
     def update(self, rel_soles_world: np.ndarray, base_velocity_from_sole: np.ndarray,
-               stance: np.ndarray) -> None:
+               base_height_from_sole: np.ndarray, stance: np.ndarray) -> None:
         """Fuse the kinematic measurements of one sample.
 
         Args:
             rel_soles_world: (2, 3) sole positions relative to the torso, world axes (m).
-            base_velocity_from_sole: (2, 3) base velocity each sole implies if static (m/s).
+            base_velocity_from_sole: (2, 3) base velocity each sole's contact point
+                implies if static (m/s, world).
+            base_height_from_sole: (2,) base height that puts each sole's contact point
+                on the floor (m).
             stance: (2,) bool, which soles are in stance.
         """
         n = self.noise
@@ -119,9 +125,9 @@ class BaseKalmanFilter:
                 ys.append(base_velocity_from_sole[i])
                 rs.append(np.full(3, n.kinematic_velocity**2))
                 hz = np.zeros((1, 12))
-                hz[0, 8 + 3 * i] = 1.0
+                hz[0, 2] = 1.0
                 rows.append(hz)
-                ys.append(np.zeros(1))
+                ys.append(np.array([base_height_from_sole[i]]))
                 rs.append(np.array([n.foot_height**2]))
         H = np.vstack(rows)
         y = np.concatenate(ys)

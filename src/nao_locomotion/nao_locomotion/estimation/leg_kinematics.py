@@ -14,7 +14,14 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from nao_locomotion.model import IMU_FRAME, LEG_JOINTS, MIMIC_JOINTS, SOLE_FRAMES, RobotModel
+from nao_locomotion.model import (
+    CORNER_FRAMES,
+    IMU_FRAME,
+    LEG_JOINTS,
+    MIMIC_JOINTS,
+    SOLE_FRAMES,
+    RobotModel,
+)
 
 #: Leg joints a measurement must carry (the mimic joint follows its leader).
 REQUIRED_JOINTS: tuple[str, ...] = tuple(j for j in LEG_JOINTS if j not in MIMIC_JOINTS)
@@ -34,6 +41,14 @@ class LegKinematics:
         self._q[:7] = [0, 0, 0, 0, 0, 0, 1]
         self._v = np.zeros(robot.nv)
         self._sole_ids = [robot.frame_id(f) for f in SOLE_FRAMES]
+        # Sole outline (x, y bounds in each sole frame) from the corner frames.
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, pin.neutral(robot.model))
+        corners = [np.array([(data.oMf[self._sole_ids[k]].actInv(
+            data.oMf[robot.frame_id(c)])).translation[:2] for c in CORNER_FRAMES[sole]])
+            for k, sole in enumerate(SOLE_FRAMES)]
+        self.sole_lower = np.array([c.min(axis=0) for c in corners])
+        self.sole_upper = np.array([c.max(axis=0) for c in corners])
         imu = robot.model.frames[robot.frame_id(IMU_FRAME)]
         # The IMU is fixed on the torso (the root joint's body).
         self.R_torso_imu = np.array(imu.placement.rotation)
@@ -66,6 +81,18 @@ class LegKinematics:
         Raises:
             MissingJointsError: when a required leg joint is absent from ``names``.
         """
+        pos, vel, _, _ = self.sole_motion(names, positions, velocities)
+        return pos, vel
+
+    def sole_motion(self, names: Sequence[str], positions: np.ndarray,
+                    velocities: np.ndarray | None = None
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Sole frames relative to the torso, torso axes.
+
+        Returns:
+            positions (2, 3) m, linear velocities (2, 3) m/s, rotations (2, 3, 3)
+            (sole axes -> torso axes), angular velocities (2, 3) rad/s.
+        """
         src, iq, iv = self._indices(names)
         self._q[iq] = np.asarray(positions, dtype=float)[src]
         self._v[:] = 0.0
@@ -75,7 +102,13 @@ class LegKinematics:
         pin.forwardKinematics(model, data, self._q, self._v)
         pos = np.empty((2, 3))
         vel = np.empty((2, 3))
+        rot = np.empty((2, 3, 3))
+        ang = np.empty((2, 3))
         for k, fid in enumerate(self._sole_ids):
-            pos[k] = pin.updateFramePlacement(model, data, fid).translation
-            vel[k] = pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED).linear
-        return pos, vel
+            placement = pin.updateFramePlacement(model, data, fid)
+            pos[k] = placement.translation
+            rot[k] = placement.rotation
+            twist = pin.getFrameVelocity(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            vel[k] = twist.linear
+            ang[k] = twist.angular
+        return pos, vel, rot, ang

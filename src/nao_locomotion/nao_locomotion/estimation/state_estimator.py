@@ -10,7 +10,9 @@ at z = 0; the base is the torso frame; the IMU frame is fixed on the torso.
 * contact: hysteresis on each sole's normal force (:class:`ContactDetector`);
 * position and linear velocity: :class:`BaseKalmanFilter`, driven by the accelerometer,
   corrected by the kinematics of the soles (pinocchio forward kinematics from the
-  measured joint angles), stance soles static on the floor.
+  measured joint angles), stance soles static on the floor; each stance sole's
+  centre of pressure (from the measured sole torques) is the point taken as static and
+  on the floor, so a foot rolling on its edge does not read as base motion.
 
 The first sample (and the first after a gap longer than ``max_sample_gap`` or a clock
 that went back) initialises the filter at rest, the lowest sole on the floor and the
@@ -71,6 +73,8 @@ class EstimatorObservation:
             (reads +g upward at rest).
         sole_normal_force: (2,) measured normal force at the left and right sole (N).
         orientation_covariance: (3, 3) of the IMU orientation (rad^2), or None.
+        sole_torque: (2, 2) measured torque x, y about each sole origin (N·m, sole
+            frame), giving the centre of pressure; None uses the sole origins.
     """
 
     joint_names: tuple[str, ...]
@@ -81,6 +85,7 @@ class EstimatorObservation:
     imu_linear_acceleration: np.ndarray
     sole_normal_force: np.ndarray
     orientation_covariance: np.ndarray | None = None
+    sole_torque: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -156,8 +161,8 @@ class StateEstimator:
                 return self._refuse(t, f"sample at {t:.6f} s repeats the last one")
             self.reset()
         try:
-            r, r_dot = self.kinematics.soles(obs.joint_names, obs.joint_positions,
-                                             obs.joint_velocities)
+            r, r_dot, r_sole, w_sole = self.kinematics.sole_motion(
+                obs.joint_names, obs.joint_positions, obs.joint_velocities)
         except MissingJointsError as exc:
             return self._refuse(t, str(exc))
         restart = self._t_last is None or t - self._t_last > self._p["max_sample_gap"]
@@ -169,14 +174,19 @@ class StateEstimator:
         omega = R_ti @ np.asarray(obs.imu_angular_velocity, dtype=float)
         f_torso = R_ti @ np.asarray(obs.imu_linear_acceleration, dtype=float)
         rel_world = r @ R.T
-        v_from_sole = -(np.cross(omega, r) + r_dot) @ R.T
+        # The contact point: the centre of pressure, a material point of the sole.
+        arm = np.einsum("kij,kj->ki", r_sole, self._centres_of_pressure(obs))
+        r_c = r + arm
+        r_c_dot = r_dot + np.cross(w_sole, arm)
+        v_from_sole = -(np.cross(omega, r_c) + r_c_dot) @ R.T
+        height_from_sole = -(r_c @ R.T)[:, 2]
         kf = self.filter
         if restart:
             kf.initialize(self._initial_position(rel_world, stance), np.zeros((2, 3)))
             kf.x[6:12] = (kf.x[0:3] + rel_world).ravel()
         else:
             kf.predict(R @ f_torso, t - self._t_last, stance)
-        kf.update(rel_world, v_from_sole, stance)
+        kf.update(rel_world, v_from_sole, height_from_sole, stance)
         self._t_last = t
         Pv = kf.P[3:6, 3:6]
         self._last = BaseState(
@@ -190,6 +200,20 @@ class StateEstimator:
             orientation_covariance=(None if obs.orientation_covariance is None
                                     else np.asarray(obs.orientation_covariance).copy()))
         return self._last
+
+    def _centres_of_pressure(self, obs: EstimatorObservation) -> np.ndarray:
+        """(2, 3) centre of pressure per sole in its frame (z = 0), inside the sole."""
+        cop = np.zeros((2, 3))
+        if obs.sole_torque is None:
+            return cop
+        force = np.asarray(obs.sole_normal_force, dtype=float)
+        torque = np.asarray(obs.sole_torque, dtype=float).reshape(2, 2)
+        for i in range(2):
+            if force[i] > self._p["contact_off_force"]:
+                xy = np.array([-torque[i, 1], torque[i, 0]]) / force[i]
+                cop[i, :2] = np.clip(xy, self.kinematics.sole_lower[i],
+                                     self.kinematics.sole_upper[i])
+        return cop
 
     def _initial_position(self, rel_world: np.ndarray, stance: np.ndarray) -> np.ndarray:
         center = np.asarray(self._p["initial_feet_center"], dtype=float)
@@ -211,6 +235,8 @@ class StateEstimator:
                   "sole forces": obs.sole_normal_force}
         if obs.joint_velocities is not None:
             arrays["joint velocities"] = obs.joint_velocities
+        if obs.sole_torque is not None:
+            arrays["sole torques"] = obs.sole_torque
         for name, value in arrays.items():
             if not np.all(np.isfinite(np.asarray(value, dtype=float))):
                 return f"non-finite {name}"
