@@ -41,6 +41,8 @@ class WholeBodyFeedforward:
         self._mimic = [(robot.q_index[f], robot.v_index[f], MOTOR_JOINTS.index(m))
                        for f, m in MIMIC_JOINTS.items()]
         self._sole_ids = {s: robot.frame_id(s) for s in SOLE_FRAMES}
+        self._upper6 = np.triu_indices(6, 1)
+        self._lower6 = (self._upper6[1], self._upper6[0])
 
     def configuration(self, q_motor: np.ndarray, base_quat_xyzw) -> np.ndarray:
         """Pinocchio q (nq,) from 25 motor angles and a torso orientation (base at 0)."""
@@ -72,18 +74,20 @@ class WholeBodyFeedforward:
         q = self.configuration(q_motor, base_quat_xyzw)
         v = self._velocity(v_motor)
         a = self._velocity(a_motor)
+        # b0 = M [0; a_j] + h; crba fills the upper triangle, enough for the base rows.
+        b0 = pin.rnea(m, d, q, v, a)
         M = pin.crba(m, d, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        h = pin.nonLinearEffects(m, d, q, v)
         pin.computeJointJacobians(m, d, q)
         pin.updateFramePlacements(m, d)
         f_gen = np.zeros(m.nv)
         for sole, w in wrenches.items():
             J = pin.getFrameJacobian(m, d, self._sole_ids[sole], pin.LOCAL)
             f_gen += J.T @ w
-        rhs = f_gen[:6] - h[:6] - M[:6, 6:] @ a[6:]
-        a[:6] = np.linalg.solve(M[:6, :6], rhs)
-        tau = M @ a + h - f_gen
+        M_bb = M[:6, :6].copy()
+        M_bb[self._lower6] = M_bb[self._upper6]
+        a_b = np.linalg.solve(M_bb, f_gen[:6] - b0[:6])
+        tau = b0 - f_gen
+        tau[6:] += M[:6, 6:].T @ a_b
         return self.to_motor(tau)
 
     def static_wrenches(self, q_motor: np.ndarray, base_quat_xyzw) -> dict[str, np.ndarray]:
@@ -104,7 +108,8 @@ class WholeBodyFeedforward:
         out = {}
         for sole, placement in soles.items():
             f_world = np.array([0.0, 0.0, shares[sole] * weight])
-            r = np.array([offset[0], offset[1], 0.0])
+            # (offset, 0) x (0, 0, f_z), written out: np.cross is slow on 3-vectors.
+            torque = np.array([offset[1] * f_world[2], -offset[0] * f_world[2], 0.0])
             rot = placement.rotation
-            out[sole] = np.concatenate([rot.T @ f_world, rot.T @ np.cross(r, f_world)])
+            out[sole] = np.concatenate([rot.T @ f_world, rot.T @ torque])
         return out

@@ -4,10 +4,11 @@ Method. Each foot's contacts whose point lies on the sole plane (within
 ``SOLE_TOLERANCE`` of it, in the sole frame) are summed into a normal force ``F_z``
 (sole z, clipped at 0: pads measure pressure only) and a centre of pressure ``c``.
 These are distributed over the four FSR positions ``p_i`` (sole frame, x/y) by the
-minimum-norm ``f >= 0`` with ``sum f_i = F_z`` and ``sum f_i p_i = F_z c``. Inside the
-FSR quadrilateral this preserves total force and CoP exactly; outside it (load on the
-toe tip or heel edge, beyond the pads) the CoP reported is the nearest one the pads
-can express, while the total is kept.
+minimum-norm ``f >= 0`` with ``sum f_i = F_z`` and ``sum f_i p_i = F_z c`` (a small
+QP solved exactly by its active sets: all four pads, else the best of the four pad
+triples). Inside the FSR quadrilateral this preserves total force and CoP exactly;
+outside it (load on the toe tip or heel edge, beyond the pads) the CoP reported is the
+nearest one the pads can express, while the total is kept.
 
 What the sole wrench from the FSRs measures: force z and torques x/y about the sole
 origin. What it does not: tangential (friction) forces and torque about z (zero in
@@ -33,31 +34,32 @@ def sole_contacts(model: mujoco.MjModel, data: mujoco.MjData, geom: int, site: i
     Returns:
         (points (k, 3) in m, forces (k, 3) in N on the foot), both in the sole frame.
     """
-    rot = data.site_xmat[site].reshape(3, 3)
-    origin = data.site_xpos[site]
-    points, forces = [], []
-    buf = np.zeros(6)
-    for i in range(data.ncon):
-        con = data.contact[i]
-        if con.geom1 != geom and con.geom2 != geom:
-            continue
-        mujoco.mj_contactForce(model, data, i, buf)
-        # The contact frame's rows are world axes; the force acts from geom1 onto geom2.
-        force = con.frame.reshape(3, 3).T @ buf[:3]
-        if con.geom1 == geom:
-            force = -force
-        points.append(rot.T @ (con.pos - origin))
-        forces.append(rot.T @ force)
-    if not points:
+    contacts = data.contact
+    g1, g2 = contacts.geom1, contacts.geom2
+    mine = np.flatnonzero((g1 == geom) | (g2 == geom))
+    if len(mine) == 0:
         return np.zeros((0, 3)), np.zeros((0, 3))
-    return np.array(points), np.array(forces)
+    rot = data.site_xmat[site].reshape(3, 3)
+    forces = np.empty((len(mine), 3))
+    buf = np.zeros(6)
+    frames = contacts.frame[mine].reshape(-1, 3, 3)
+    for k, i in enumerate(mine):
+        mujoco.mj_contactForce(model, data, int(i), buf)
+        # The contact frame's rows are world axes; the force acts from geom1 onto geom2.
+        forces[k] = buf[:3] @ frames[k]
+    forces[g1[mine] == geom] *= -1.0
+    points = (contacts.pos[mine] - data.site_xpos[site]) @ rot
+    return points, forces @ rot
 
 
 def contact_wrench(points: np.ndarray, forces: np.ndarray) -> np.ndarray:
     """Full contact wrench (6,) ``[f, tau about the origin]`` of point forces (ground truth)."""
     if len(points) == 0:
         return np.zeros(6)
-    return np.concatenate([forces.sum(axis=0), np.cross(points, forces).sum(axis=0)])
+    x, y, z = points.T
+    fx, fy, fz = forces.T
+    torque = [(y * fz - z * fy).sum(), (z * fx - x * fz).sum(), (x * fy - y * fx).sum()]
+    return np.concatenate([forces.sum(axis=0), torque])
 
 
 class FsrArray:
@@ -71,7 +73,9 @@ class FsrArray:
         self.positions = np.asarray(positions, dtype=float)[:, :2]
         self._A = np.vstack([np.ones(4), self.positions.T])
         self._pinv = np.linalg.pinv(self._A)
-        self._subsets = [list(s) for k in (3, 2, 1) for s in itertools.combinations(range(4), k)]
+        self._triples = [(list(s), np.linalg.inv(self._A[:, list(s)]))
+                         for s in itertools.combinations(range(4), 3)]
+        self._subsets = [list(s) for k in (2, 1) for s in itertools.combinations(range(4), k)]
 
     def forces(self, points: np.ndarray, contact_forces: np.ndarray) -> np.ndarray:
         """Pad forces (4,) in N from contacts (sole frame) as the module docstring says."""
@@ -86,10 +90,19 @@ class FsrArray:
         f = self._pinv @ b
         if f.min() >= 0.0:
             return f
-        return self._nonnegative(b)
+        best = None
+        for subset, inverse in self._triples:
+            sol = inverse @ b
+            if sol.min() >= 0.0 and (best is None or sol @ sol < best[1] @ best[1]):
+                best = (subset, sol)
+        if best is None:
+            return self._outside(b)
+        f = np.zeros(4)
+        f[best[0]] = best[1]
+        return f
 
-    def _nonnegative(self, b: np.ndarray) -> np.ndarray:
-        # Exact total, CoP as close as possible: enumerate the pads' active sets (4 pads).
+    def _outside(self, b: np.ndarray) -> np.ndarray:
+        # CoP beyond the pads: exact total, CoP as close as pairs or one pad can get.
         best, best_err = None, np.inf
         for subset in self._subsets:
             A = self._A[:, subset]

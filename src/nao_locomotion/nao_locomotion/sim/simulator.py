@@ -170,6 +170,8 @@ class Simulator:
         self._pushes.append((end, wrench))
 
     def _apply_pushes(self) -> None:
+        if not self._pushes:
+            return
         self._pushes = [(end, w) for end, w in self._pushes if end > self._steps]
         body = self.mj.torso_body
         total = sum((w for _, w in self._pushes), np.zeros(6))

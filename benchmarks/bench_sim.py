@@ -1,0 +1,140 @@
+"""Benchmark of the simulated NAO: real-time factor of the core and of the node.
+
+Figures (one JSON line):
+
+* ``bare_mujoco_rtf``: ``mj_step`` of the same model with constant controls (baseline);
+* ``core_hold_rtf``: :class:`Simulator` standing on hold (low level every step);
+* ``core_torque_rtf``: torque mode tracking a 12-node plan renewed every 20 ms, with an
+  observation every 2 ms (what the node computes);
+* ``node_rtf``: the ``mujoco_sim`` process free-running in lockstep pacing with every
+  sensor topic published at 500 Hz and a raw subscriber of each, measured from /clock;
+* per-step wall time median / p95 (µs) of the core in torque mode, and the ratios of
+  each RTF to the bare-MuJoCo baseline.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import time
+
+import mujoco
+import numpy as np
+
+from nao_locomotion.model import MOTOR_JOINTS
+from nao_locomotion.sim import LowLevelParams, SimParams, Simulator
+
+SIM_SECONDS = 3.0
+WORKSPACE = pathlib.Path(__file__).resolve().parent.parent
+
+
+def bare_mujoco_rtf(sim: Simulator) -> float:
+    data = mujoco.MjData(sim.model)
+    data.qpos[:] = sim.data.qpos
+    n = int(SIM_SECONDS / sim.dt)
+    start = time.perf_counter()
+    for _ in range(n):
+        mujoco.mj_step(sim.model, data)
+    return SIM_SECONDS / (time.perf_counter() - start)
+
+
+def core_hold_rtf() -> float:
+    sim = Simulator()
+    start = time.perf_counter()
+    sim.step(int(SIM_SECONDS / sim.dt))
+    return SIM_SECONDS / (time.perf_counter() - start)
+
+
+def core_torque(sim: Simulator) -> tuple[float, np.ndarray]:
+    nom = sim.controller.nominal
+    times = np.arange(12) * 0.025
+    knee = [MOTOR_JOINTS.index(n) for n in ("LKneePitch", "RKneePitch")]
+    step_times = []
+    start = time.perf_counter()
+    while sim.time < SIM_SECONDS:
+        q = np.tile(nom, (12, 1))
+        q[:, knee] += 0.1 * np.sin(np.pi * (sim.time + times))[:, None]
+        v = np.gradient(q, 0.025, axis=0)
+        sim.controller.accept_plan(sim.time, MOTOR_JOINTS, times, q, v, [[]] * 12, sim.time)
+        for k in range(20):
+            t0 = time.perf_counter()
+            sim.step(1)
+            if k % 2 == 1:
+                sim.observation()
+            step_times.append(time.perf_counter() - t0)
+    return SIM_SECONDS / (time.perf_counter() - start), np.array(step_times)
+
+
+def node_rtf(window: float = 4.0) -> float:
+    """Sim seconds per wall second of the node process, from its /clock."""
+    import rclpy
+    from rclpy.node import Node
+    from rosgraph_msgs.msg import Clock
+
+    from nao_ros_common import qos
+
+    env = {**os.environ, "ROS_DOMAIN_ID": str(150 + os.getpid() % 50),
+           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+    os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
+    exe = WORKSPACE / "install/nao_sim_bridge/lib/nao_sim_bridge/mujoco_sim"
+    proc = subprocess.Popen([str(exe), "--ros-args", "--params-file",
+                             str(WORKSPACE / "config/mujoco_sim.yaml"), "-p", "pacing:=lockstep"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    rclpy.init()
+    node = Node("bench_sim_listener")
+    last = [0]
+    node.create_subscription(Clock, "/clock", lambda m: last.__setitem__(
+        0, m.clock.sec * 10**9 + m.clock.nanosec), qos.CLOCK)
+    for topic, kind in _sensor_topics().items():
+        node.create_subscription(kind, topic, lambda _m: None, qos.SENSOR, raw=True)
+    try:
+        deadline = time.monotonic() + 60
+        while last[0] < 1e9 and time.monotonic() < deadline:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        t_wall0, t_sim0 = time.monotonic(), last[0]
+        while time.monotonic() < t_wall0 + window:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        return (last[0] - t_sim0) * 1e-9 / (time.monotonic() - t_wall0)
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+        os.killpg(proc.pid, signal.SIGINT)
+        proc.wait(20)
+
+
+def _sensor_topics():
+    from geometry_msgs.msg import WrenchStamped
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import Imu, JointState
+
+    return {"/joint_states": JointState, "/imu": Imu, "/l_foot/wrench": WrenchStamped,
+            "/r_foot/wrench": WrenchStamped, "/sim/ground_truth/odom": Odometry}
+
+
+def main() -> None:
+    sim = Simulator(SimParams(low_level=LowLevelParams(mode="torque")))
+    bare = bare_mujoco_rtf(sim)
+    hold = core_hold_rtf()
+    torque, steps = core_torque(sim)
+    node = node_rtf()
+    print(json.dumps({
+        "bench": "sim",
+        "sim_seconds": SIM_SECONDS,
+        "bare_mujoco_rtf": round(bare, 2),
+        "core_hold_rtf": round(hold, 2),
+        "core_torque_rtf": round(torque, 2),
+        "node_rtf": round(node, 2),
+        "core_step_us_median": round(float(np.median(steps)) * 1e6, 1),
+        "core_step_us_p95": round(float(np.percentile(steps, 95)) * 1e6, 1),
+        "core_torque_over_bare": round(torque / bare, 3),
+        "node_over_bare": round(node / bare, 3),
+        "fallen": sim.observation().fallen,
+    }))
+
+
+if __name__ == "__main__":
+    main()
