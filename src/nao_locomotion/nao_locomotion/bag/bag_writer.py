@@ -14,6 +14,8 @@ import errno
 import os
 import pathlib
 import shutil
+import time
+from collections.abc import Callable
 
 from nao_locomotion.bag import msgdef
 from nao_locomotion.bag.errors import BagWriteError
@@ -46,12 +48,14 @@ class BagWriter:
             caller's flush period this bounds what a SIGKILL loses.
         fsync: fsync after every chunk (survives power loss, costs I/O).
         min_free_bytes: refuse to start, or stop cleanly, below this much free disk space.
+        clock: monotonic seconds used for chunk ages.
     """
 
     def __init__(self, bag_dir: str | os.PathLike, *, compression: str = "zstd",
                  compression_level: int = 1, chunk_size: int = 1 << 20,
                  max_chunk_age: float = 0.5, fsync: bool = False, min_free_bytes: int = 0,
-                 custom_data: dict[str, str] | None = None):
+                 custom_data: dict[str, str] | None = None,
+                 clock: Callable[[], float] = time.monotonic):
         self.path = pathlib.Path(bag_dir)
         self._min_free = min_free_bytes
         self._custom = dict(custom_data or {})
@@ -71,7 +75,7 @@ class BagWriter:
             self._mcap = McapChunkWriter(
                 self._file, library=LIBRARY, compression=compression,
                 compression_level=compression_level, chunk_size=chunk_size,
-                max_chunk_age=max_chunk_age, fsync=fsync)
+                max_chunk_age=max_chunk_age, fsync=fsync, clock=clock)
         except OSError as exc:
             raise BagWriteError(_describe(exc, self.file_path)) from exc
         self._topics: dict[int, TopicInfo] = {}
