@@ -198,9 +198,9 @@ class MujocoSimNode(Node):
 
     def close(self) -> None:
         if self.video is not None:
+            # Called after rclpy shut down: no logging here (rosout is gone).
             self.video[1].close()
             self.video[0].close()
-            self.get_logger().info(f"video written to {self.params['video_path']}")
             self.video = None
 
     # ------------------------------------------------------------------ inputs
