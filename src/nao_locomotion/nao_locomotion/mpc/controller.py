@@ -180,10 +180,13 @@ class CentroidalMPC:
             U = np.zeros((N, self.ocp.nu))
             U[:, self.ocp.nj + 2::3] = forces
             return np.tile(x0, (N + 1, 1)), U
-        shift = round((t - self._t_plan) / self.config.dt)
-        shift = min(max(shift, 0), N)
-        X = np.vstack([self._X[shift:], np.repeat(self._X[-1:], shift, axis=0)])
-        U = np.vstack([self._U[shift:], np.repeat(self._U[-1:], shift, axis=0)])
+        # The previous plan read at the new node times (ticks need not be whole nodes).
+        s = np.clip((t - self._t_plan) / self.config.dt + np.arange(N + 1), 0.0, N)
+        lo = np.minimum(np.floor(s).astype(int), N - 1)
+        w = (s - lo)[:, None]
+        X = (1 - w) * self._X[lo] + w * self._X[lo + 1]
+        X[:, 9:13] /= np.linalg.norm(X[:, 9:13], axis=1, keepdims=True)
+        U = self._U[np.minimum(lo[:N], N - 1)].copy()
         X[0] = x0
         return X, U
 

@@ -45,7 +45,7 @@ class StructuredQp:
     """
 
     def __init__(self, horizon: int, ndx: int, nu: int, ng: int, *, max_iter=50, tol=1e-6,
-                 inf=1e4, mode="robust"):
+                 inf=1e4, mode="robust", hpipm_extra=None):
         self.N, self.ndx, self.nu, self.ng = horizon, ndx, nu, ng
         n_stage = ndx + nu
         self.nz = horizon * n_stage + ndx
@@ -77,7 +77,8 @@ class StructuredQp:
             "ng": [ng] * horizon + [0], "inf": float(inf), "print_problem": False,
             "print_time": False, "error_on_fail": False,
             "hpipm": {"mode": mode, "iter_max": int(max_iter), "res_g_max": tol,
-                      "res_b_max": tol, "res_d_max": tol, "res_m_max": tol},
+                      "res_b_max": tol, "res_d_max": tol, "res_m_max": tol,
+                      **(hpipm_extra or {})},
         }
         # Evaluated through buffers: building sparse DMs from numpy costs ~10 ms a tick.
         self._solver = BufferedFunction(
