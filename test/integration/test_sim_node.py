@@ -274,7 +274,7 @@ def test_bad_commands_are_refused_without_crash_and_watchdog_reports(start_node,
     assert [m.data for m in controller.messages("/sim/fallen")] == [False]
 
 
-def test_external_wrench_moves_the_torso_and_reset_restores_it(start_node, controller):
+def test_push_moves_the_torso_a_shove_fells_it_and_reset_restores_it(start_node, controller):
     sim = start_sim(start_node, "pacing:=realtime", "push_duration:=0.1")
     assert wait_for(lambda: controller.sim_time() > 0.5, 30.0), sim.output()
     assert wait_for(lambda: controller.push_pub.get_subscription_count() > 0, 10.0)
@@ -302,6 +302,20 @@ def test_external_wrench_moves_the_torso_and_reset_restores_it(start_node, contr
     assert wait_for(lambda: controller.sim_time() > t_reset + 0.2, 10.0)
     x_after = after(t_reset)[-1].pose.pose.position.x
     assert x_after == pytest.approx(x0, abs=2e-3)
+    # A hard, long shove fells the robot: /sim/fallen turns true; reset stands it up.
+    shove = WrenchStamped()
+    shove.header.frame_id = "world"
+    shove.wrench.force.y = 60.0
+    for _ in range(5):
+        controller.push_pub.publish(shove)
+        time.sleep(0.1)
+    assert wait_for(lambda: any(m.data for m in controller.messages("/sim/fallen")), 15.0), \
+        sim.output()
+    future = controller.reset_client.call_async(Trigger.Request())
+    assert wait_for(future.done, 10.0) and future.result().success
+    assert wait_for(lambda: not controller.messages("/sim/fallen")[-1].data, 10.0)
+    assert [m.data for m in controller.messages("/sim/fallen")] == [False, True, False]
+
     clocks = np.array(controller.messages("/clock"))
     assert np.all(np.diff(clocks) > 0)
     assert sim.alive()
