@@ -36,3 +36,17 @@ def test_stamps_within_tolerance_match():
     sync.add("a", 1.0, "a")
     out = sync.add("b", 1.0003, "b")
     assert len(out) == 1 and out[0].t == 1.0
+
+
+def test_a_silent_stream_keeps_the_buffers_bounded_and_recovers():
+    sync = SampleSynchronizer(KEYS, tolerance=1e-4, depth=50)
+    for k in range(1000):   # the IMU is silent
+        for key in ("joints", "left", "right"):
+            assert sync.add(key, 0.002 * k, key) == []
+    assert sync.newest("joints") == 0.002 * 999
+    assert len(sync._streams["joints"].stamps) == 50
+    out = []
+    for key in KEYS:   # everything flows again
+        out += sync.add(key, 2.0, key)
+    assert [s.t for s in out] == [2.0]
+    assert sync.dropped == 1000

@@ -10,6 +10,7 @@ from conftest import CONFIG_DIR, wait_for
 from gait_estimation_probe import Probe
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, JointState
 
 from nao_locomotion.model import MOTOR_JOINTS, SOLE_FRAMES, load_robot_model
@@ -17,6 +18,9 @@ from nao_ros_common import qos
 from nao_ros_common.conversions import seconds_to_stamp, stamp_to_seconds
 
 pytestmark = pytest.mark.integration
+#: Deep queues on the test side: what is checked is the node, not the test's own DDS
+#: history while the machine is loaded.
+DEEP = QoSProfile(depth=1000, reliability=qos.SENSOR.reliability, history=qos.SENSOR.history)
 YAW = 0.5
 T0 = 100.0
 
@@ -35,9 +39,9 @@ def standing_reference():
 
 class SensorFeed:
     def __init__(self, probe, joints):
-        self.joint_pub = probe.publisher(JointState, "/joint_states", qos.SENSOR)
-        self.imu_pub = probe.publisher(Imu, "/imu", qos.SENSOR)
-        self.wrench_pub = [probe.publisher(WrenchStamped, f"/{s}/wrench", qos.SENSOR)
+        self.joint_pub = probe.publisher(JointState, "/joint_states", DEEP)
+        self.imu_pub = probe.publisher(Imu, "/imu", DEEP)
+        self.wrench_pub = [probe.publisher(WrenchStamped, f"/{s}/wrench", DEEP)
                            for s in ("l_foot", "r_foot")]
         self.joints = joints
 
@@ -85,8 +89,8 @@ def warm_up(feed, probe, quat, node):
 @pytest.fixture
 def probe():
     p = Probe("estimator_probe")
-    p.subscribe(Odometry, "/state_estimate/odom", qos.SENSOR)
-    p.subscribe(JointState, "/state_estimate/contacts", qos.SENSOR)
+    p.subscribe(Odometry, "/state_estimate/odom", DEEP)
+    p.subscribe(JointState, "/state_estimate/contacts", DEEP)
     yield p
     p.close()
 
