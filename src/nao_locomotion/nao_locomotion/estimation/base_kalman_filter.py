@@ -61,6 +61,7 @@ class BaseKalmanFilter:
         self.gravity = np.array([0.0, 0.0, -gravity])
         self.x = np.zeros(12)
         self.P = np.eye(12)
+        self._models: dict[tuple[bool, bool], tuple[np.ndarray, np.ndarray]] = {}
 
     def initialize(self, position: np.ndarray, soles_world: np.ndarray,
                    position_std: float = 1e-3, velocity_std: float = 0.05) -> None:
@@ -109,29 +110,14 @@ class BaseKalmanFilter:
                 on the floor (m).
             stance: (2,) bool, which soles are in stance.
         """
-        n = self.noise
-        rows, ys, rs = [], [], []
+        H, R = self._measurement_model(bool(stance[0]), bool(stance[1]))
+        ys = []
         for i in range(2):
-            h = np.zeros((3, 12))
-            h[:, 0:3] = -_I3
-            h[:, 6 + 3 * i:9 + 3 * i] = _I3
-            rows.append(h)
             ys.append(rel_soles_world[i])
-            rs.append(np.full(3, n.kinematic_position**2))
             if stance[i]:
-                hv = np.zeros((3, 12))
-                hv[:, 3:6] = _I3
-                rows.append(hv)
                 ys.append(base_velocity_from_sole[i])
-                rs.append(np.full(3, n.kinematic_velocity**2))
-                hz = np.zeros((1, 12))
-                hz[0, 2] = 1.0
-                rows.append(hz)
-                ys.append(np.array([base_height_from_sole[i]]))
-                rs.append(np.array([n.foot_height**2]))
-        H = np.vstack(rows)
+                ys.append(base_height_from_sole[i:i + 1])
         y = np.concatenate(ys)
-        R = np.diag(np.concatenate(rs))
         innovation = y - H @ self.x
         S = H @ self.P @ H.T + R
         K = np.linalg.solve(S, H @ self.P).T
@@ -139,3 +125,30 @@ class BaseKalmanFilter:
         ikh = np.eye(12) - K @ H
         # Joseph form: keeps P symmetric positive definite over long runs.
         self.P = ikh @ self.P @ ikh.T + K @ R @ K.T
+
+    def _measurement_model(self, left: bool, right: bool) -> tuple[np.ndarray, np.ndarray]:
+        """H and R of one sample's measurements for the stance pattern (cached)."""
+        key = (left, right)
+        cached = self._models.get(key)
+        if cached is not None:
+            return cached
+        n = self.noise
+        rows, rs = [], []
+        for i, stance in enumerate(key):
+            h = np.zeros((3, 12))
+            h[:, 0:3] = -_I3
+            h[:, 6 + 3 * i:9 + 3 * i] = _I3
+            rows.append(h)
+            rs.append(np.full(3, n.kinematic_position**2))
+            if stance:
+                hv = np.zeros((3, 12))
+                hv[:, 3:6] = _I3
+                rows.append(hv)
+                rs.append(np.full(3, n.kinematic_velocity**2))
+                hz = np.zeros((1, 12))
+                hz[0, 2] = 1.0
+                rows.append(hz)
+                rs.append(np.array([n.foot_height**2]))
+        cached = (np.vstack(rows), np.diag(np.concatenate(rs)))
+        self._models[key] = cached
+        return cached

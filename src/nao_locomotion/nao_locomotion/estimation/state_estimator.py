@@ -113,6 +113,13 @@ class BaseState:
     reason: str = ""
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (..., 3) arrays (np.cross is slow on small arrays)."""
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def rotation_from_quaternion(q_xyzw: np.ndarray) -> np.ndarray:
     x, y, z, w = (float(c) for c in q_xyzw)
     return np.array(pin.Quaternion(w, x, y, z).normalized().toRotationMatrix())
@@ -177,8 +184,8 @@ class StateEstimator:
         # The contact point: the centre of pressure, a material point of the sole.
         arm = np.einsum("kij,kj->ki", r_sole, self._centres_of_pressure(obs))
         r_c = r + arm
-        r_c_dot = r_dot + np.cross(w_sole, arm)
-        v_from_sole = -(np.cross(omega, r_c) + r_c_dot) @ R.T
+        r_c_dot = r_dot + _cross(w_sole, arm)
+        v_from_sole = -(_cross(omega, r_c) + r_c_dot) @ R.T
         height_from_sole = -(r_c @ R.T)[:, 2]
         kf = self.filter
         if restart:
