@@ -319,3 +319,12 @@ def test_push_moves_the_torso_a_shove_fells_it_and_reset_restores_it(start_node,
     clocks = np.array(controller.messages("/clock"))
     assert np.all(np.diff(clocks) > 0)
     assert sim.alive()
+
+
+@pytest.mark.parametrize("param,reason", [("control_mode:=stiff", "control_mode"),
+                                          ("timestep:=0.0015", "whole number of timesteps")])
+def test_bad_parameters_are_refused_at_start(start_node, param, reason):
+    sim = start_sim(start_node, param)
+    assert wait_for(lambda: not sim.alive(), 30.0)
+    assert sim.proc.returncode == 2
+    assert "refusing to start" in sim.output() and reason in sim.output()
