@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import time
 
+import casadi as ca
 import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
@@ -61,19 +62,26 @@ def observation_from_state(mpc, x, rng, noise=True):
     return Observation(q, v)
 
 
-def main():
-    config = MpcConfig()
+def plant_step(mpc, period):
+    """The MPC's nonlinear model over one control period (s), whatever its node spacing."""
+    x, u = ca.SX.sym("x", mpc.ocp.nx), ca.SX.sym("u", mpc.ocp.nu)
+    return ca.Function("plant", [x, u], [mpc.ocp.dyn.discrete(x, u, period)])
+
+
+def run(config, ticks, reference_ticks=(), period=0.02):
+    """Closed loop on the model; returns figures (and the MPC, for the IPOPT reference)."""
     start = time.perf_counter()
     mpc = CentroidalMPC(config)
     startup = time.perf_counter() - start
-    ipopt = IpoptReference(mpc)
+    ipopt = IpoptReference(mpc) if reference_ticks else None
+    plant = plant_step(mpc, period)
     rng = np.random.default_rng(0)
     N, dt = config.horizon, config.dt
     x = np.r_[np.zeros(6), mpc.standing_configuration(full=False)]
     times, iters, viols, failures, qp_times = [], [], [], 0, []
-    rti_errors, sqp_errors, ipopt_times, ipopt_iters, ipopt_errors = [], [], [], [], []
-    for tick in range(TICKS):
-        t = tick * dt
+    rti_errors, force_errors, ipopt_times, ipopt_iters, ipopt_errors = [], [], [], [], []
+    for tick in range(ticks):
+        t = tick * period
         schedule = walking_schedule(t, N, dt)
         obs = observation_from_state(mpc, x, rng)
         before = mpc.snapshot()
@@ -81,10 +89,10 @@ def main():
         result = mpc.step(obs, t, schedule)
         times.append(time.perf_counter() - tick_start)
         iters.append(result.qp_iterations)
-        qp_times.append(result.extras.get("qp_time", np.nan))
         viols.append(result.constraint_violation)
+        qp_times.append(result.extras.get("qp_time", np.nan))
         failures += not result.ok
-        if tick in REFERENCE_TICKS:
+        if tick in reference_ticks:
             after = mpc.snapshot()
             mpc.restore(before)
             converged = mpc.step(obs, t, schedule, sqp_iterations=30)
@@ -95,28 +103,42 @@ def main():
             ipopt_iters.append(it)
             ipopt_errors.append(float(np.abs(X[:, 6:] - converged.q).max()) if ok else np.nan)
             rti_errors.append(float(np.abs(result.q - converged.q).max()))
-            sqp_errors.append(float(np.abs(result.corner_forces - converged.corner_forces).max()))
+            force_errors.append(float(np.abs(result.corner_forces
+                                             - converged.corner_forces).max()))
         u0 = np.r_[result.joint_velocities[0], result.corner_forces[0].ravel()]
-        x = np.asarray(mpc.ocp.f_step(x, u0)).ravel()
+        x = np.asarray(plant(x, u0)).ravel()
     ms = 1e3 * np.array(times)
-    median = float(np.median(ms))
-    ipopt_median = 1e3 * float(np.median(ipopt_times))
-    print(json.dumps({
-        "bench": "mpc", "solver": "RTI: compiled Gauss-Newton linearisation + HPIPM (CasADi)",
+    figures = {
         "N": N, "dt": dt, "joints": len(config.joints), "variables": mpc.qp.nz,
-        "constraints": mpc.qp.na, "ticks": TICKS, "failures": failures,
-        "median_ms": round(median, 2), "p95_ms": round(float(np.percentile(ms, 95)), 2),
-        "max_ms": round(float(ms.max()), 2),
+        "constraints": mpc.qp.na, "ticks": ticks, "failures": failures,
+        "median_ms": round(float(np.median(ms)), 2),
+        "p95_ms": round(float(np.percentile(ms, 95)), 2), "max_ms": round(float(ms.max()), 2),
         "qp_ms_median": round(1e3 * float(np.median(qp_times)), 2),
         "qp_iterations_median": float(np.median(iters)), "qp_iterations_max": int(max(iters)),
-        "constraint_violation_max": float(max(viols)),
-        "rti_vs_converged_q_max_rad": max(rti_errors),
-        "rti_vs_converged_force_max_N": max(sqp_errors),
-        "startup_s": round(startup, 2),
-        "ipopt_exact_hessian_median_ms": round(ipopt_median, 1),
-        "ipopt_iterations": ipopt_iters,
-        "ipopt_vs_sqp_q_max_rad": max(ipopt_errors),
-        "ratio_ipopt_to_rti_median": round(ipopt_median / median, 1),
+        "constraint_violation_max": float(max(viols)), "startup_s": round(startup, 2),
+    }
+    if reference_ticks:
+        ipopt_median = 1e3 * float(np.median(ipopt_times))
+        figures.update({
+            "rti_vs_converged_q_max_rad": max(rti_errors),
+            "rti_vs_converged_force_max_N": max(force_errors),
+            "ipopt_exact_hessian_median_ms": round(ipopt_median, 1),
+            "ipopt_iterations": ipopt_iters,
+            "ipopt_vs_sqp_q_max_rad": max(ipopt_errors),
+            "ratio_ipopt_to_rti_median": round(ipopt_median / figures["median_ms"], 1),
+        })
+    return figures
+
+
+def main():
+    figures = run(MpcConfig(), TICKS, REFERENCE_TICKS)
+    coarse = run(MpcConfig(horizon=12, dt=0.04), TICKS // 2)
+    print(json.dumps({
+        "bench": "mpc", "solver": "RTI: compiled Gauss-Newton linearisation + HPIPM (CasADi)",
+        **figures,
+        "coarse_N12_dt0.04": {k: coarse[k] for k in (
+            "median_ms", "p95_ms", "max_ms", "qp_ms_median", "qp_iterations_median",
+            "failures", "constraint_violation_max")},
     }))
 
 
