@@ -115,3 +115,41 @@ def test_tracks_a_squat_plan(mode):
             errors.append(np.abs(o.q - sim.controller.plan.evaluate(o.time).q)[cols].max())
     assert not sim.observation().fallen
     assert max(errors) < 0.03
+
+
+@pytest.mark.parametrize("mode", ["torque", "position"])
+def test_commanded_sole_wrenches_are_realised(mode):
+    """70 % of the weight on the left sole, CoPs under the CoM: the FSRs measure it.
+
+    In double support the load split is statically indeterminate: only the joint
+    torques (here the feed-forward's -Jᵀ w term) decide it.
+    """
+    import pinocchio as pin
+
+    sim = Simulator(SimParams(low_level=LowLevelParams(mode=mode)))
+    ff = sim.controller.ff
+    nom = sim.controller.nominal
+    q = ff.configuration(nom, [0, 0, 0, 1.0])
+    com = pin.centerOfMass(ff.model, ff.data, q)
+    pin.updateFramePlacements(ff.model, ff.data)
+    soles = {s: ff.data.oMf[ff.robot.frame_id(s)].translation for s in ("l_sole", "r_sole")}
+    share = {"l_sole": 0.7, "r_sole": 0.3}
+    offset = com[:2] - sum(share[s] * soles[s][:2] for s in soles)
+    weight = ff.robot.mass * G
+    wrench = {s: [0, 0, share[s] * weight, offset[1] * share[s] * weight,
+                  -offset[0] * share[s] * weight, 0] for s in soles}
+    times = np.arange(12) * 0.025
+    plan = np.tile(nom, (12, 1))
+    for _ in range(50):
+        t = sim.time
+        sim.controller.accept_plan(t, MOTOR_JOINTS, times, plan, 0 * plan, [[]] * 12, t)
+        for s, w in wrench.items():
+            sim.controller.accept_wrench(s, s, t, w, t)
+        sim.step(20)
+    o = sim.observation()
+    measured = {s: o.sole_wrench[s] for s in soles}
+    total = sum(w[2] for w in measured.values())
+    assert measured["l_sole"][2] / total == pytest.approx(0.7, abs=0.02)
+    for s in soles:
+        assert measured[s][3] == pytest.approx(wrench[s][3], rel=0.1, abs=0.02)
+        assert measured[s][4] == pytest.approx(wrench[s][4], rel=0.1, abs=0.02)
