@@ -9,6 +9,7 @@ from conftest import CONFIG_DIR, wait_for
 from gait_estimation_probe import Probe
 from geometry_msgs.msg import Twist, TwistStamped
 from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
 from nao_ros_common import qos
@@ -107,4 +108,61 @@ def test_schedule_follows_the_simulated_clock(start_node, probe):
     assert np.all((stamps >= 5.0) & (stamps < 7.0))
     # Ticks fall on the 20 ms grid of the simulated clock (to its 1 ms resolution).
     assert np.median(np.diff(stamps)) == pytest.approx(0.02, abs=1.5e-3)
+    assert node.alive()
+
+
+def node0(probe, foot):
+    """(stamps, contact flag, swing progress) of ``foot`` at node 0 of each schedule."""
+    msgs = probe.messages("/gait/contact_schedule")
+    return (np.array([stamp_to_seconds(m.header.stamp) for m in msgs]),
+            np.array([m.points[0].positions[foot] for m in msgs]),
+            np.array([m.points[0].effort[foot] for m in msgs]))
+
+
+def swing_lengths(probe, foot):
+    """Durations (s) of the completed swings of ``foot``, from first swing tick to first
+    stance tick (each end within one tick of the true instant)."""
+    times, flags, _ = node0(probe, foot)
+    lengths, start = [], None
+    for k in range(1, len(flags)):
+        if flags[k - 1] == 1.0 and flags[k] == 0.0:
+            start = times[k]
+        elif flags[k - 1] == 0.0 and flags[k] == 1.0 and start is not None:
+            lengths.append(times[k] - start)
+    return lengths
+
+
+@pytest.mark.parametrize(("measured", "expected"), [
+    ([1.0, 1.0], 0.18),    # always loaded: touchdown at touchdown_min_progress 0.6
+    ([0.0, 0.0], 0.35),    # never loaded: nominal 0.3 s + max_swing_extension 0.05 s
+])
+def test_measured_contact_ends_swings_early_or_late(start_node, probe, measured, expected):
+    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true")
+    clock = probe.publisher(Clock, "/clock", qos.CLOCK)
+    contacts = probe.publisher(JointState, "/state_estimate/contacts", qos.SENSOR)
+    cmd = probe.publisher(Twist, "/cmd_vel", qos.COMMAND)
+    assert wait_for(lambda: min(clock.get_subscription_count(), cmd.get_subscription_count(),
+                                contacts.get_subscription_count()) > 0, 20.0), node.output()
+    time.sleep(0.5)
+    cmd.publish(twist(0.1))
+    t = 10.0
+    while t < 12.5:
+        stamp = seconds_to_stamp(t)
+        clock.publish(Clock(clock=stamp))
+        msg = JointState()
+        msg.header.stamp = stamp
+        msg.name = ["l_sole", "r_sole"]
+        msg.position = measured
+        contacts.publish(msg)
+        t += 0.002
+        time.sleep(0.002)
+    lengths = swing_lengths(probe, 0) + swing_lengths(probe, 1)
+    assert len(lengths) >= 2, lengths
+    np.testing.assert_allclose(lengths, expected, atol=0.045)
+    progress = np.concatenate([node0(probe, f)[2] for f in (0, 1)])
+    swinging = np.concatenate([node0(probe, f)[1] for f in (0, 1)]) == 0.0
+    if expected < 0.3:   # ended early: never past touchdown_min_progress plus one tick
+        assert progress.max() < 0.6 + 0.02 / 0.3 + 1e-9
+    else:                # waited at progress 1 past the nominal touchdown
+        assert np.sum(swinging & (progress == 1.0)) >= len(lengths)
     assert node.alive()
