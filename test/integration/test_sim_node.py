@@ -328,3 +328,16 @@ def test_bad_parameters_are_refused_at_start(start_node, param, reason):
     assert wait_for(lambda: not sim.alive(), 30.0)
     assert sim.proc.returncode == 2
     assert "refusing to start" in sim.output() and reason in sim.output()
+
+
+def test_lockstep_waits_for_a_silent_controller_only_up_to_the_timeout(start_node, controller):
+    # The test's plan publisher exists but never answers.
+    sim = start_sim(start_node, "pacing:=lockstep", "lockstep_timeout:=0.25")
+    assert wait_for(lambda: "lockstep: no plan" in sim.output(), 30.0), sim.output()
+    t0, wall0 = controller.sim_time(), time.monotonic()
+    time.sleep(2.0)
+    advanced = controller.sim_time() - t0
+    ticks = advanced / PERIOD
+    # One control period per timeout (0.25 s): about 8 ticks in 2 s, far from free-running.
+    assert 3 <= ticks <= 9, (advanced, time.monotonic() - wall0)
+    assert sim.alive()
