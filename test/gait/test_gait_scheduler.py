@@ -207,3 +207,14 @@ def test_clock_reset_restarts_standing():
     run(sched, 0.0, 1.0, command(vx=0.1))
     sch = sched.step(GaitObservation(command()), 0.1)
     assert np.all(sch.contact == 1.0) and sched.mode == "standing"
+
+
+@pytest.mark.parametrize(("t_stop", "closing"), [(0.5, 1), (0.64, 1), (0.64, 0), (1.2, 2)])
+def test_horizon_predicts_the_stop_sequence(t_stop, closing):
+    sched = make(closing_steps=closing)
+    run(sched, 0.0, t_stop, command(vx=0.1))
+    ahead = sched.step(GaitObservation(command()), t_stop)
+    _, flags = run(sched, t_stop + DT, t_stop + 25.5 * DT, command())
+    np.testing.assert_array_equal(ahead.contact[1:], flags)
+    _, flags = run(sched, t_stop + 26 * DT, t_stop + 1.2, command())
+    assert sched.mode == "standing" and np.all(flags[-1] == 1.0)
