@@ -112,15 +112,14 @@ class Simulator:
         self.dt = self.model.opt.timestep
         self._steps = 0
         self._pushes: list[tuple[int, np.ndarray]] = []
-        m = self.mj
-        sole_pose = {s: self.mj.site_id[s] for s in SOLE_FRAMES}
-        self._sole_site = sole_pose
+        self._sole_site = {s: self.mj.site_id[s] for s in SOLE_FRAMES}
+        mujoco.mj_kinematics(self.model, self.data)
         self.fsr_arrays = {}
-        for sole in SOLE_FRAMES:
-            mujoco.mj_kinematics(self.model, self.data)
-            rot = self.data.site_xmat[sole_pose[sole]].reshape(3, 3)
-            origin = self.data.site_xpos[sole_pose[sole]]
-            pads = [rot.T @ (self.data.site_xpos[m.site_id[f]] - origin) for f in FSR_FRAMES[sole]]
+        for sole, site in self._sole_site.items():
+            rot = self.data.site_xmat[site].reshape(3, 3)
+            origin = self.data.site_xpos[site]
+            pads = [rot.T @ (self.data.site_xpos[self.mj.site_id[f]] - origin)
+                    for f in FSR_FRAMES[sole]]
             self.fsr_arrays[sole] = FsrArray(np.array(pads))
         self._actuators = np.array([self.mj.actuator_id[n] for n in MOTOR_JOINTS])
         self._rng = np.random.default_rng(self.params.imu.seed)
