@@ -92,7 +92,8 @@ def main() -> None:
     parser.add_argument("--rate", type=float, default=500.0, help="sensor rate (Hz)")
     parser.add_argument("--counts", required=True, help="JSON file of per-topic counts")
     parser.add_argument("--settle", type=float, default=0.5, help="s after subscribers match")
-    parser.add_argument("--no-wait", action="store_true", help="publish without subscribers")
+    parser.add_argument("--wait-topics", default="", help="comma separated topics whose "
+                        "subscribers to wait for (default all)")
     args = parser.parse_args()
     rclpy.init()
     node = rclpy.create_node("load_publisher")
@@ -105,15 +106,17 @@ def main() -> None:
     counts = dict.fromkeys(pubs, 0)
     pubs["/robot_description"].publish(String(data="<robot name='nao'/>"))
     counts["/robot_description"] = 1
+    waited = [pubs[t] for t in args.wait_topics.split(",") if t] or list(pubs.values())
     deadline = time.monotonic() + 30.0
-    while not args.no_wait and time.monotonic() < deadline and not all(
-            p.get_subscription_count() > 0 for p in pubs.values()):
+    while time.monotonic() < deadline and not all(
+            p.get_subscription_count() > 0 for p in waited):
         time.sleep(0.05)
     time.sleep(args.settle)
     period = 1.0 / args.rate
     ticks = round(args.duration * args.rate)
     per_tick = max(1, round(args.rate / 50.0))
     start = time.monotonic()
+    print(f"publishing {time.time():.6f}", flush=True)
     for k in range(ticks):
         t = k * period
         pubs["/clock"].publish(Clock(clock=stamp(t)))
@@ -131,7 +134,8 @@ def main() -> None:
     for pub in pubs.values():
         pub.wait_for_all_acked(rclpy.duration.Duration(seconds=2.0))
     with open(args.counts, "w") as stream:
-        json.dump({"counts": counts, "elapsed": elapsed, "ticks": ticks}, stream)
+        json.dump({"counts": counts, "elapsed": elapsed, "ticks": ticks, "rate": args.rate},
+                  stream)
     node.destroy_node()
     rclpy.try_shutdown()
 
