@@ -1,0 +1,176 @@
+"""The whole stack in one process, in sim-time lockstep: the nodes' pipeline without ROS.
+
+Per control tick t_k (``control_period``, 20 ms): the simulator advances to t_k
+publishing a sensor sample every ``sensor_period`` (2 ms) to the estimator, exactly as
+``mujoco_sim`` feeds ``state_estimator`` over topics; at t_k the command filter and the
+gait scheduler produce the schedule, the MPC solves from the estimate, and its plan and
+sole wrenches go to the simulator's low level, which follows them until the next tick —
+the order the lockstep nodes run in. The MPC never sees ground truth unless
+``use_ground_truth`` is set (a diagnostic switch, off by default).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nao_locomotion.estimation import ESTIMATOR_SCHEMA, EstimatorObservation, StateEstimator
+from nao_locomotion.gait import (
+    COMMAND_FILTER_SCHEMA,
+    GAIT_SCHEMA,
+    GaitObservation,
+    GaitScheduler,
+    VelocityCommandFilter,
+)
+from nao_locomotion.loop.mpc_observation import mpc_observation
+from nao_locomotion.model import MOTOR_JOINTS, SOLE_FRAMES
+from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
+from nao_locomotion.parameters import validate
+from nao_locomotion.sim import SimParams, Simulator
+
+Profile = Callable[[float], tuple[float, float, float]]
+
+
+def _defaults(schema) -> dict:
+    return validate(schema)
+
+
+@dataclass(frozen=True)
+class LoopParams:
+    """Parameters of the in-process loop (each component's own parameter set)."""
+
+    control_period: float = 0.02
+    sensor_period: float = 0.002
+    use_ground_truth: bool = False
+    sim: SimParams = field(default_factory=SimParams)
+    mpc: MpcConfig = field(default_factory=MpcConfig)
+    estimator: dict = field(default_factory=lambda: _defaults(ESTIMATOR_SCHEMA))
+    gait: dict = field(default_factory=lambda: _defaults(GAIT_SCHEMA))
+    command_filter: dict = field(default_factory=lambda: _defaults(COMMAND_FILTER_SCHEMA))
+
+
+@dataclass(frozen=True)
+class TickRecord:
+    """What one tick did and what the robot really did (ground truth, world frame)."""
+
+    t: float
+    command: tuple[float, float, float]
+    true_position: np.ndarray
+    true_velocity_world: np.ndarray
+    true_yaw: float
+    estimated_position: np.ndarray
+    estimated_velocity_world: np.ndarray
+    schedule_contact: np.ndarray
+    measured_contact: np.ndarray
+    true_sole_force_z: np.ndarray
+    mpc_ok: bool
+    mpc_status: str
+    solve_time: float
+    qp_iterations: int
+    fallen: bool
+
+
+def _yaw(quat_xyzw: np.ndarray) -> float:
+    x, y, z, w = quat_xyzw
+    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+
+
+def _rotation(quat_xyzw: np.ndarray) -> np.ndarray:
+    x, y, z, w = quat_xyzw
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+class StackLoop:
+    """Simulator + estimator + gait scheduler + MPC, stepped one control tick at a time."""
+
+    def __init__(self, params: LoopParams | None = None, mpc: CentroidalMPC | None = None):
+        self.params = p = params or LoopParams()
+        if p.gait["horizon_nodes"] != p.mpc.horizon or abs(p.gait["horizon_dt"] - p.mpc.dt) > 1e-12:
+            raise ValueError("gait horizon (nodes, dt) must match the MPC's")
+        self.sim = Simulator(p.sim)
+        self.mpc = mpc or CentroidalMPC(p.mpc)
+        self.robot = self.sim.robot
+        self.estimator = StateEstimator(p.estimator, self.robot)
+        self.command_filter = VelocityCommandFilter(p.command_filter)
+        self.gait = GaitScheduler(p.gait)
+        self._sensor_steps = round(p.sensor_period / self.sim.dt)
+        self._samples_per_tick = round(p.control_period / p.sensor_period)
+        self.reset()
+
+    def reset(self) -> None:
+        for part in (self.sim, self.mpc, self.estimator, self.command_filter, self.gait):
+            part.reset()
+        self.estimate = None
+        self._feed_estimator()
+
+    def _feed_estimator(self) -> None:
+        obs = self.sim.observation()
+        self.last_observation = obs
+        wrench = [obs.sole_wrench[s] for s in SOLE_FRAMES]
+        self.estimate = self.estimator.step(EstimatorObservation(
+            joint_names=MOTOR_JOINTS, joint_positions=obs.q, joint_velocities=obs.v,
+            imu_orientation=obs.imu_quat_xyzw, imu_angular_velocity=obs.gyro,
+            imu_linear_acceleration=obs.accel,
+            sole_normal_force=np.array([w[2] for w in wrench]),
+            sole_torque=np.array([[w[3], w[4]] for w in wrench])), obs.time)
+
+    def push(self, force_world) -> None:
+        """Push the torso (N, world) for the simulator's push duration."""
+        self.sim.apply_push(force_world)
+
+    def tick(self, profile: Profile) -> TickRecord:
+        """Advance one control period and answer the new tick."""
+        for _ in range(self._samples_per_tick):
+            self.sim.step(self._sensor_steps)
+            self._feed_estimator()
+        obs, est, t = self.last_observation, self.estimate, self.sim.time
+        self.command_filter.request(*profile(t), t)
+        filtered = self.command_filter.step(t)
+        contact = tuple(bool(c) for c in est.contact) if est.valid else None
+        schedule = self.gait.step(GaitObservation(filtered, contact), t)
+        joints_q = dict(zip(MOTOR_JOINTS, obs.q, strict=True))
+        joints_v = dict(zip(MOTOR_JOINTS, obs.v, strict=True))
+        if self.params.use_ground_truth:
+            base = (obs.base_pos, obs.base_quat_xyzw, obs.base_lin_vel, obs.base_ang_vel)
+        else:
+            base = (est.position, est.orientation, est.linear_velocity_torso,
+                    est.angular_velocity_torso)
+        q, v = mpc_observation(self.robot, *base, joints_q, joints_v)
+        cmd = filtered.command
+        result = self.mpc.step(Observation(q, v), t, schedule, (cmd.vx, cmd.vy, cmd.wz))
+        names, pos, vel = result.motor_trajectory()
+        ctl = self.sim.controller
+        ctl.accept_plan(result.t0, names, result.times - result.t0, pos, vel, [[]] * len(pos), t)
+        for i, sole in enumerate(SOLE_FRAMES):
+            ctl.accept_wrench(sole, sole, result.t0, result.sole_wrenches[0, i], t)
+        return TickRecord(
+            t=t, command=(cmd.vx, cmd.vy, cmd.wz), true_position=obs.base_pos.copy(),
+            true_velocity_world=_rotation(obs.base_quat_xyzw) @ obs.base_lin_vel,
+            true_yaw=_yaw(obs.base_quat_xyzw), estimated_position=est.position.copy(),
+            estimated_velocity_world=est.linear_velocity_world.copy(),
+            schedule_contact=schedule.contact[0].copy(),
+            measured_contact=np.asarray(est.contact, dtype=bool).copy(),
+            true_sole_force_z=np.array([obs.true_sole_wrench[s][2] for s in SOLE_FRAMES]),
+            mpc_ok=result.ok, mpc_status=result.status, solve_time=result.solve_time,
+            qp_iterations=result.qp_iterations, fallen=obs.fallen)
+
+    def run(self, duration: float, profile: Profile,
+            pushes: dict[float, tuple[float, float, float]] | None = None,
+            stop_on_fall: bool = True) -> list[TickRecord]:
+        """Run ``duration`` s of sim time; ``pushes`` maps tick times (s) to forces (N)."""
+        pushes = dict(pushes or {})
+        records: list[TickRecord] = []
+        n = round(duration / self.params.control_period)
+        for _ in range(n):
+            due = [t for t in pushes if t <= self.sim.time + 1e-9]
+            for t_push in due:
+                self.push(pushes.pop(t_push))
+            records.append(self.tick(profile))
+            if stop_on_fall and records[-1].fallen:
+                break
+        return records
