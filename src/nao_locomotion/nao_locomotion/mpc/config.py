@@ -18,7 +18,10 @@ class MpcConfig:
     horizon: int = 25  #: number of intervals N
     dt: float = 0.02  #: node spacing (s)
     joints: tuple[str, ...] = LEG_JOINTS  #: joints the MPC moves; the rest hold nominal
-    friction: float = 0.5  #: μ of the friction cone (inner pyramid μ/√2 is imposed)
+    friction: float = 0.5  #: μ of the friction cone
+    #: edges of the inner friction pyramid per corner, on the cone (3: triangle, fewer QP
+    #: variables, inscribed μ/2; 4: square |F_x|, |F_y| ≤ μ/√2 F_z)
+    friction_edges: int = 3
     semi_implicit: bool = False  #: q⁺ from v(h⁺) instead of the spec's explicit Euler
     swing_z_gain: float = 20.0  #: swing foot height feedback in v_z (1/s), 0 = the spec's v_z = ref
     w_linear_momentum: float = 10.0  #: (kg m/s)⁻²
@@ -45,7 +48,7 @@ class MpcConfig:
 def mpc_schema() -> tuple[Param, ...]:
     """The MpcConfig fields as a parameter schema (joints as a string list)."""
     ranges = {
-        "horizon": (2, 200), "dt": (1e-3, 0.2), "friction": (0.05, 2.0),
+        "horizon": (2, 200), "friction_edges": (3, 4), "dt": (1e-3, 0.2), "friction": (0.05, 2.0),
         "swing_z_gain": (0.0, 100.0), "terminal_factor": (0.0, 1e4),
         "foothold_window": (0.0, 1.0), "stance_width": (0.0, 0.3), "capture_gain": (0.0, 3.0),
         "com_reference_slack": (0.0, 1.0), "qp_max_iter": (1, 1000), "qp_tol": (1e-12, 1e-2),

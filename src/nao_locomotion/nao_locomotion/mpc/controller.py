@@ -176,9 +176,12 @@ class CentroidalMPC:
     def _warm_start(self, x0, t, params):
         N = self.config.horizon
         if self._X is None:
-            forces = np.repeat(params[:N, 24:26], 4, axis=1)
+            fz = np.repeat(params[:N, 24:26], self.ocp.nc // 2, axis=1)
+            forces = np.zeros((self.ocp.nc, 3))
             U = np.zeros((N, self.ocp.nu))
-            U[:, self.ocp.nj + 2::3] = forces
+            for k in range(N):
+                forces[:, 2] = fz[k]
+                U[k] = self.ocp.input_from_forces(np.zeros(self.ocp.nj), forces)
             return np.tile(x0, (N + 1, 1)), U
         # The previous plan read at the new node times (ticks need not be whole nodes).
         s = np.clip((t - self._t_plan) / self.config.dt + np.arange(N + 1), 0.0, N)
@@ -274,7 +277,7 @@ class CentroidalMPC:
     def _result(self, t, X, U, params, schedule, status, ok, iterations, start):
         N, nj, nc = self.config.horizon, self.ocp.nj, self.ocp.nc
         cost, violation = self.evaluate(X, U, params, schedule)
-        forces = U[:, nj:].reshape(N, nc, 3)
+        forces = self.ocp.corner_forces(U)
         com, corners = (np.asarray(a) for a in self._points_map(X[:, 6:].T))
         coms = com.T
         corners = corners.reshape(3, N + 1, nc)[:, :N].transpose(1, 2, 0)  # (N, nc, 3)

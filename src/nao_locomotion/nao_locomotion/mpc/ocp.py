@@ -5,10 +5,13 @@ Per stage k (x_k, u_k, p_k) the OCP has
 * dynamics ``x_{k+1} = F(x_k, u_k)`` (:mod:`nao_locomotion.mpc.dynamics`),
 * path rows ``c(x, u, p)`` with bounds switched by the contact flags σ (see
   :func:`stage_bounds`): per sole the 6-D velocity of the sole frame (LOCAL_WORLD_ALIGNED;
-  zero in stance; in swing ``v_z + K (z − z_ref) = v_z^ref`` and ``ω_x = ω_y = 0``), then per
-  corner the inner friction pyramid ``|F_x|, |F_y| ≤ μ/√2 F_z`` (inside the exact cone
-  ``‖F_xy‖ ≤ μ F_z``); the box bounds give ``F_z ≥ 0`` in stance, ``F = 0`` in swing, joint
-  position and velocity limits,
+  zero in stance; in swing ``v_z + K (z − z_ref) = v_z^ref`` and ``ω_x = ω_y = 0``); joint
+  position and velocity limits as bounds,
+* the friction cone by its inner pyramid, as an input parametrisation with the same
+  physics: each corner force is ``F_c = G λ_c`` with the columns of G the pyramid's edges
+  on the exact cone ``‖F_xy‖ ≤ μ F_z`` and ``λ_c ≥ 0`` (stance) or ``λ_c = 0`` (swing), so
+  ``F_z ≥ 0``, the pyramid and ``F = 0`` in swing are bounds, not QP rows. The QP's input is
+  ``u = [v_j, λ]``; the dynamics see ``[v_j, F]`` (:meth:`CentroidalOcp.dynamics_input`),
 * least-squares cost ``Σ w r²`` of the residuals :meth:`CentroidalOcp.stage_residual`: the
   spec's state and input tracking (momentum from the commanded twist, nominal posture,
   zero joint velocity, even weight split) plus what makes it walk: CoM x/y, base height and
@@ -46,7 +49,6 @@ P_FOOT_XY, P_FOOT_YAW, P_FOOT_W, P_FORCE_Z = (
 N_PARAM = 26
 
 N_VEL_ROWS = 6 * len(SOLE_FRAMES)
-N_PYRAMID_ROWS = 4
 CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
 
 
@@ -61,10 +63,13 @@ class CentroidalOcp:
         self.config = config
         self.kin = SymbolicKinematics(model)
         self.dyn = CentroidalDynamics(self.kin, CORNERS)
-        self.nx, self.nu, self.nj = self.dyn.nx, self.dyn.nu, self.dyn.nj
+        self.nx, self.nj = self.dyn.nx, self.dyn.nj
         self.ndx = 12 + self.nj
         self.nc = self.dyn.nc
-        self.ng = N_VEL_ROWS + N_PYRAMID_ROWS * self.nc
+        self.generators = friction_generators(config.friction, config.friction_edges)
+        self.n_edges = self.generators.shape[1]
+        self.nu = self.nj + self.n_edges * self.nc
+        self.ng = N_VEL_ROWS
         self.q_nominal = np.asarray(q_nominal, dtype=float)
         self.joint_names = tuple(model.names[2:])
         self.joint_lower, self.joint_upper, self.joint_velocity = joint_limits
@@ -85,28 +90,41 @@ class CentroidalOcp:
             out.append(sub(q))
         return out
 
+    def dynamics_input(self, u):
+        """``[v_j, F_1 … F_nc]`` of the dynamics from the QP input ``[v_j, λ]``."""
+        lam = ca.reshape(u[self.nj:], self.n_edges, self.nc)
+        return ca.vertcat(u[0:self.nj], ca.vec(ca.DM(self.generators) @ lam))
+
+    def corner_forces(self, U: np.ndarray) -> np.ndarray:
+        """(n, nc, 3) corner forces (N, world) of QP inputs U (n, nu)."""
+        lam = U[:, self.nj:].reshape(len(U), self.nc, self.n_edges)
+        return lam @ self.generators.T
+
+    def input_from_forces(self, vj: np.ndarray, forces: np.ndarray) -> np.ndarray:
+        """A QP input (nu,) producing vertical corner forces ``forces[:, 2]`` (nc, 3)."""
+        lam = np.repeat(forces[:, 2:3] / self.n_edges, self.n_edges, axis=1)
+        return np.r_[vj, lam.ravel()]
+
     def applied_velocity(self, x, u):
-        """Generalised velocity the step applies (from h, or from h⁺ if semi-implicit)."""
+        """Generalised velocity the step applies (from h, or from h⁺ if semi-implicit).
+
+        ``u`` is the dynamics input ``[v_j, F]``.
+        """
         h, q, vj, forces = self.dyn.split(x, u)
         if self.config.semi_implicit:
             h = h + self.config.dt * self.dyn.momentum_rate(q, forces)
         return self.dyn.velocity(h, q, vj)
 
     def path_rows(self, x, u, p):
-        """Path rows c(x, u, p) (ng,): sole velocities, then friction pyramid rows."""
+        """Path rows c(x, u, p) (ng,): the 6-D velocity of each sole (QP input u)."""
         q = x[6:]
-        v = self.applied_velocity(x, u)
+        v = self.applied_velocity(x, self.dynamics_input(u))
         rows = []
         for foot, (_, pos, jac) in enumerate(self._sole_terms(q)):
             twist = jac @ v
             swing = 1 - p[P_CONTACT][foot]
             z_feedback = self.config.swing_z_gain * swing * (pos[2] - p[P_SWING_ZREF][foot])
             rows.append(ca.vertcat(twist[0:2], twist[2] + z_feedback, twist[3:6]))
-        mu = self.config.friction / np.sqrt(2.0)
-        forces = ca.reshape(u[self.nj:], 3, self.nc)
-        for c in range(self.nc):
-            fx, fy, fz = forces[0, c], forces[1, c], forces[2, c]
-            rows.append(ca.vertcat(fx - mu * fz, -fx - mu * fz, fy - mu * fz, -fy - mu * fz))
         return ca.vertcat(*rows)
 
     def state_residual(self, x, p):
@@ -132,7 +150,7 @@ class CentroidalOcp:
         """Weighted stage residuals: state, input and foothold terms."""
         cfg = self.config
         vj = u[0:self.nj]
-        forces = ca.reshape(u[self.nj:], 3, self.nc)
+        forces = ca.reshape(self.dynamics_input(u)[self.nj:], 3, self.nc)
         per_foot = self.nc // len(SOLE_FRAMES)
         force_ref = ca.vertcat(*[
             ca.vertcat(0, 0, p[P_FORCE_Z][c // per_foot]) for c in range(self.nc)])
@@ -156,7 +174,7 @@ class CentroidalOcp:
         x, u, xn = ca.SX.sym("x", self.nx), ca.SX.sym("u", self.nu), ca.SX.sym("xn", self.nx)
         p = ca.SX.sym("p", N_PARAM)
         dx, du = ca.SX.sym("dx", self.ndx), ca.SX.sym("du", self.nu)
-        step = self.dyn.discrete(x, u, cfg.dt, cfg.semi_implicit)
+        step = self.dyn.discrete(x, self.dynamics_input(u), cfg.dt, cfg.semi_implicit)
         self.f_step = ca.Function("step", [x, u], [step])
         self.f_path = ca.Function("path", [x, u, p], [self.path_rows(x, u, p)])
         self.f_residual = ca.Function("residual", [x, u, p], [self.stage_residual(x, u, p)])
@@ -208,23 +226,17 @@ class CentroidalOcp:
         big = self.config.bound_inf
         lg, ug = np.zeros(self.ng), np.zeros(self.ng)
         per_foot = self.nc // len(SOLE_FRAMES)
-        lu = np.r_[-self.joint_velocity, np.zeros(3 * self.nc)]
-        uu = np.r_[self.joint_velocity, np.zeros(3 * self.nc)]
+        lu = np.r_[-self.joint_velocity, np.zeros(self.n_edges * self.nc)]
+        uu = np.r_[self.joint_velocity, np.zeros(self.n_edges * self.nc)]
         for foot in range(len(SOLE_FRAMES)):
             rows = slice(6 * foot, 6 * foot + 6)
             if contact[foot] > 0.5:
-                lg[rows] = ug[rows] = 0.0
+                lam = slice(self.nj + self.n_edges * per_foot * foot,
+                            self.nj + self.n_edges * per_foot * (foot + 1))
+                uu[lam] = big
             else:
                 lg[rows] = [-big, -big, swing_vz[foot], 0.0, 0.0, -big]
                 ug[rows] = [big, big, swing_vz[foot], 0.0, 0.0, big]
-            for c in range(foot * per_foot, (foot + 1) * per_foot):
-                pyr = slice(N_VEL_ROWS + 4 * c, N_VEL_ROWS + 4 * c + 4)
-                lg[pyr] = -big
-                ug[pyr] = 0.0 if contact[foot] > 0.5 else big
-                force = slice(self.nj + 3 * c, self.nj + 3 * c + 3)
-                if contact[foot] > 0.5:
-                    lu[force] = [-big, -big, 0.0]
-                    uu[force] = [big, big, big]
         return lg, ug, lu, uu
 
     def state_bounds(self):
@@ -233,6 +245,17 @@ class CentroidalOcp:
         lx = np.r_[np.full(13, -big), self.joint_lower]
         ux = np.r_[np.full(13, big), self.joint_upper]
         return lx, ux
+
+
+def friction_generators(mu: float, edges: int) -> np.ndarray:
+    """(3, edges) edges of a pyramid inscribed in the cone ‖F_xy‖ ≤ μ F_z (unit F_z).
+
+    Four edges at 45° give the axis-aligned pyramid |F_x|, |F_y| ≤ μ/√2 F_z; three give a
+    triangle (inscribed friction μ/2 in its worst direction).
+    """
+    offset = np.pi / 4 if edges == 4 else 0.0
+    angles = offset + 2 * np.pi * np.arange(edges) / edges
+    return np.vstack([mu * np.cos(angles), mu * np.sin(angles), np.ones(edges)])
 
 
 def yaw_of(quat: np.ndarray) -> float:
