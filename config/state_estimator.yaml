@@ -24,6 +24,8 @@ state_estimator:
     gravity: 9.81
     # a gap between samples longer than this restarts the filter [s]
     max_sample_gap: 0.1
+    # a stance sole whose kinematics jumps this far from its estimate in one sample restarts the filter (the robot was moved, e.g. a simulator reset) [m]
+    max_kinematic_jump: 0.05
     # world x, y of the soles' midpoint when the filter starts [m]
     initial_feet_center: [0.0, 0.0]
     # largest stamp difference between the messages of one sample [s]

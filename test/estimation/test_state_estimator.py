@@ -148,3 +148,23 @@ def test_a_sole_rolling_on_its_toe_is_not_read_as_base_motion(robot):
     rmse, height_error = errors[True]
     assert np.all(rmse < 3e-3) and height_error < 2e-3, errors[True]
     assert errors[False][0][2] > 5 * rmse[2] and errors[False][1] > 0.01
+
+
+def test_a_jump_of_the_stance_kinematics_restarts_the_filter(robot, walk):
+    """The robot put back to its standing pose mid-walk (as the simulator's reset does)."""
+    rel = walk.soles - walk.base_position[:, None, :]
+    moved = np.where(walk.stance, np.linalg.norm(rel - rel[0], axis=2), np.inf).min(axis=1)
+    k_reset = int(np.argmax(np.where(np.arange(walk.t.size) > 500, moved, 0.0)))
+    assert moved[k_reset] > 0.03      # the stance sole is far from its standing place
+    # The scripted walk is slow (its soles move 4 cm at most): a tighter threshold.
+    est = StateEstimator(validate(ESTIMATOR_SCHEMA, {"max_kinematic_jump": 0.02}), robot)
+    states = run(est, walk, stop=k_reset + 1)
+    assert not any(s.restarted for s in states[1:]) and states[0].restarted
+    t = float(walk.t[k_reset])
+    s = est.step(walk.observation(0), t + 0.002)
+    assert s.restarted
+    np.testing.assert_allclose(s.position, walk.base_position[0], atol=2e-3)
+    for k in range(1, 50):   # and it tracks the standing robot from there
+        s = est.step(walk.observation(0), t + 0.002 * (k + 1))
+        assert not s.restarted
+    assert np.linalg.norm(s.linear_velocity_world) < 1e-3

@@ -12,6 +12,7 @@ from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
 
 from nao_locomotion.model import MOTOR_JOINTS, SOLE_FRAMES, load_robot_model
 from nao_ros_common import qos
@@ -129,6 +130,14 @@ def test_estimator_node_publishes_odom_and_contacts(start_node, probe):
     assert list(contacts[100].position) == [1.0, 1.0]
     assert list(contacts[-1].position) == [1.0, 0.0]
     assert list(contacts[-1].effort) == [50.0, 1.0]
+
+    # ~/reset: the next sample initialises the filter again (and says so in the log).
+    client = probe.node.create_client(Trigger, "/state_estimator/reset")
+    assert client.wait_for_service(timeout_sec=10.0)
+    future = client.call_async(Trigger.Request())
+    assert wait_for(future.done, 10.0) and future.result().success
+    feed.publish(T0 + 0.002 * n, quat)
+    assert wait_for(lambda: "estimator restarted" in node.output(), 10.0), node.output()
     assert node.alive()
 
 

@@ -14,6 +14,9 @@ publishes:
 * ``/gait/cmd_vel_filtered`` (geometry_msgs/TwistStamped, frame "torso"): the clamped,
   acceleration-limited command the schedule was made for (the MPC should track it).
 
+Service ``~/reset`` (std_srvs/Trigger): back to standing with a zero command (as after
+the clock going back).
+
 Non-finite ``/cmd_vel`` is refused (the previous command stays), out-of-limit values are
 clamped; both with a rate-limited warning.
 """
@@ -23,6 +26,7 @@ from __future__ import annotations
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from nao_locomotion.gait import (
@@ -90,10 +94,23 @@ class GaitSchedulerNode(Node):
                                      self._on_contacts, qos.SENSOR)
         self._t_last: float | None = None
         self.create_timer(self.params["tick_period"], self._tick)
+        self.create_service(Trigger, "~/reset", self._on_reset)
         self.get_logger().info(
             f"gait: swing {self.params['swing_duration']} s, double support "
             f"{self.params['double_support_duration']} s, horizon "
             f"{self.params['horizon_nodes']} x {self.params['horizon_dt']} s")
+
+    def _reset(self) -> None:
+        self.filter.reset()
+        self.scheduler.reset()
+        self._contact = None
+
+    def _on_reset(self, _request, response):
+        self._reset()
+        response.success = True
+        response.message = "gait reset: standing, command zero"
+        self.get_logger().info(response.message)
+        return response
 
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -128,9 +145,7 @@ class GaitSchedulerNode(Node):
         t = now.nanoseconds * 1e-9
         if self._t_last is not None and t < self._t_last:
             self.get_logger().warning("clock went back: gait and command filter reset")
-            self.filter.reset()
-            self.scheduler.reset()
-            self._contact = None
+            self._reset()
         self._t_last = t
         command = self.filter.step(t)
         schedule = self.scheduler.step(GaitObservation(command, self._measured(t)), t)

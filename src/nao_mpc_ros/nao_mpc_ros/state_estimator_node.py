@@ -15,6 +15,10 @@ sample's time:
   position = contact flag the estimator used (1.0 stance, 0.0 swing), effort = measured
   normal force (N).
 
+Service ``~/reset`` (std_srvs/Trigger) restarts the filter (the next sample initialises
+it); it also restarts by itself after a sample gap, a clock going back, or a jump of the
+stance kinematics (the robot was moved, as by the simulator's reset).
+
 No estimate is published from an incomplete or refused sample (non-finite values,
 missing leg joints, a sensor stream gone silent): the node warns, rate-limited, and
 waits; it never extrapolates. It never reads ground truth.
@@ -31,6 +35,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
 
 from nao_locomotion.estimation import (
     ESTIMATOR_SCHEMA,
@@ -94,8 +99,18 @@ class StateEstimatorNode(Node):
         self._dropped_reported = 0
         self.create_timer(0.25, self._check_streams,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self._published = 0
         self.get_logger().info("estimating from /imu, /joint_states, /l_foot/wrench, "
                                "/r_foot/wrench")
+
+    def _on_reset(self, _request, response):
+        self.estimator.reset()
+        self.sync.reset()
+        response.success = True
+        response.message = "estimator reset: the next sample initialises it"
+        self.get_logger().info(response.message)
+        return response
 
     def _on(self, key: str, msg) -> None:
         self._received[key] = time.monotonic()
@@ -127,8 +142,12 @@ class StateEstimatorNode(Node):
                                       f"{state.reason}; no estimate published",
                                       throttle_duration_sec=THROTTLE)
             return
+        if state.restarted and self._published:
+            self.get_logger().info(f"estimator restarted at {sample.t:.3f} s (sample gap, "
+                                   "clock reset or the robot moved)")
         self._publish(state, joints.header.stamp,
                       _imu_covariance(imu.angular_velocity_covariance))
+        self._published += 1
 
     def _publish(self, s: BaseState, stamp, gyro_cov: np.ndarray | None) -> None:
         odom = Odometry()

@@ -14,8 +14,9 @@ at z = 0; the base is the torso frame; the IMU frame is fixed on the torso.
   centre of pressure (from the measured sole torques) is the point taken as static and
   on the floor, so a foot rolling on its edge does not read as base motion.
 
-The first sample (and the first after a gap longer than ``max_sample_gap`` or a clock
-that went back) initialises the filter at rest, the lowest sole on the floor and the
+The first sample (and the first after a gap longer than ``max_sample_gap``, a clock
+that went back, or a stance sole's kinematics jumping by ``max_kinematic_jump``: the
+robot was moved) initialises the filter at rest, the lowest sole on the floor and the
 soles' midpoint above ``initial_feet_center`` (world x, y).
 """
 
@@ -54,6 +55,9 @@ ESTIMATOR_SCHEMA: tuple[Param, ...] = (
     Param("gravity", 9.81, "m/s^2", "gravity magnitude", 0.0, 20.0),
     Param("max_sample_gap", 0.1, "s",
           "a gap between samples longer than this restarts the filter", 1e-3, 10.0),
+    Param("max_kinematic_jump", 0.05, "m",
+          "a stance sole whose kinematics jumps this far from its estimate in one sample "
+          "restarts the filter (the robot was moved, e.g. a simulator reset)", 0.005, 10.0),
     Param("initial_feet_center", [0.0, 0.0], "m",
           "world x, y of the soles' midpoint when the filter starts"),
 )
@@ -93,7 +97,8 @@ class BaseState:
     """The estimate at time ``t`` (s). Torso in world; twists in the named axes.
 
     ``valid`` is False (and ``reason`` says why) when the sample was refused; the other
-    fields then hold the last valid estimate (or zeros before the first).
+    fields then hold the last valid estimate (or zeros before the first). ``restarted``
+    marks a sample that (re)initialised the filter.
     """
 
     t: float
@@ -111,6 +116,7 @@ class BaseState:
     velocity_covariance_torso: np.ndarray = field(default_factory=lambda: np.eye(3))
     orientation_covariance: np.ndarray | None = None
     reason: str = ""
+    restarted: bool = False
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -188,11 +194,13 @@ class StateEstimator:
         v_from_sole = -(_cross(omega, r_c) + r_c_dot) @ R.T
         height_from_sole = -(r_c @ R.T)[:, 2]
         kf = self.filter
+        if not restart:
+            kf.predict(R @ f_torso, t - self._t_last, stance)
+            jump = np.linalg.norm(kf.soles - kf.position - rel_world, axis=1)
+            restart = bool(np.any(jump[stance] > self._p["max_kinematic_jump"]))
         if restart:
             kf.initialize(self._initial_position(rel_world, stance), np.zeros((2, 3)))
             kf.x[6:12] = (kf.x[0:3] + rel_world).ravel()
-        else:
-            kf.predict(R @ f_torso, t - self._t_last, stance)
         kf.update(rel_world, v_from_sole, height_from_sole, stance)
         self._t_last = t
         Pv = kf.P[3:6, 3:6]
@@ -205,7 +213,8 @@ class StateEstimator:
             soles_world=kf.soles, position_covariance=kf.P[0:3, 0:3].copy(),
             velocity_covariance_world=Pv.copy(), velocity_covariance_torso=R.T @ Pv @ R,
             orientation_covariance=(None if obs.orientation_covariance is None
-                                    else np.asarray(obs.orientation_covariance).copy()))
+                                    else np.asarray(obs.orientation_covariance).copy()),
+            restarted=restart)
         return self._last
 
     def _centres_of_pressure(self, obs: EstimatorObservation) -> np.ndarray:
