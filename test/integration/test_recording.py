@@ -228,3 +228,24 @@ def test_replay_reproduces_messages_order_and_timing(wall_run, tmp_path):
     assert np.median(errors) < REPLAY_MEDIAN_TOLERANCE, np.median(errors)
     assert np.percentile(errors, 95) < REPLAY_P95_TOLERANCE, np.percentile(errors, 95)
     assert errors.max() < REPLAY_MAX_TOLERANCE, errors.max()
+
+
+def test_report_writes_plots_and_video(wall_run, tmp_path):
+    import imageio_ffmpeg
+    from PIL import Image
+
+    bag = wall_run[0]
+    out = tmp_path / "report"
+    result = subprocess.run([str(executable("nao_mpc_ros", "report")), str(bag), "--out",
+                             str(out), "--max-seconds", "1.0", "--fps", "20"],
+                            capture_output=True, text=True, timeout=180)
+    assert result.returncode == 0, result.stderr
+    for name in ("base_motion.png", "com_and_feet.png", "contact_forces.png",
+                 "contact_schedule.png", "mpc_solve_times.png"):
+        with Image.open(out / name) as image:
+            assert image.format == "PNG" and image.size[0] > 300, name
+    summary = json.loads((out / "report.json").read_text())
+    frames, _ = imageio_ffmpeg.count_frames_and_secs(str(out / "run.mp4"))
+    assert frames == summary["video"]["mp4_frames"] == 21  # 1 s at 20 fps, both ends
+    with Image.open(out / "run.gif") as gif:
+        assert gif.n_frames == summary["video"]["gif_frames"] == 11

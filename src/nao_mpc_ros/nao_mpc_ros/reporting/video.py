@@ -33,7 +33,7 @@ def frame_times(s: RunSeries, fps: float, max_seconds: float) -> np.ndarray:
         return np.array([])
     start = max(s.joint_frames[0][0], s.base_frames[0][0])
     end = min(s.joint_frames[-1][0], s.base_frames[-1][0], start + max_seconds)
-    return start + np.arange(int(np.floor((end - start) * fps)) + 1) / fps
+    return start + np.arange(int(np.floor((end - start) * fps + 1e-6)) + 1) / fps
 
 
 def _latest(times: list[float], t: float) -> int:
