@@ -16,6 +16,12 @@ if [ "${1:-}" != "--no-install" ] && [ -f "$_ws/install/setup.bash" ]; then
   . "$_ws/install/setup.bash"
   # install/setup.bash resets the prefix path from its own record; keep the venv in it.
   case ":$AMENT_PREFIX_PATH:" in *":$VIRTUAL_ENV:"*) ;; *) export AMENT_PREFIX_PATH="$AMENT_PREFIX_PATH:$VIRTUAL_ENV";; esac
+  # Without the ros2 CLI, put every node executable on PATH (what `ros2 run` would find).
+  for _lib in "$_ws"/install/*/lib/*/; do
+    case ":$PATH:" in *":${_lib%/}:"*) ;; *) PATH="${_lib%/}:$PATH";; esac
+  done
+  export PATH
+  unset _lib
 fi
 export ROS_AUTOMATIC_DISCOVERY_RANGE=${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
 export MUJOCO_GL=${MUJOCO_GL:-egl}

@@ -8,6 +8,7 @@
   <license>BSD-3-Clause</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>nao_locomotion</exec_depend>
   <exec_depend>nao_ros_common</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
@@ -20,6 +21,8 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-mcap</exec_depend>
+  <exec_depend>pinocchio</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -8,6 +8,7 @@
   <license>BSD-3-Clause</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>nao_locomotion</exec_depend>
   <exec_depend>nao_ros_common</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>

@@ -6,6 +6,7 @@ without ROS, for scenario runs and tuning.
 """
 
 from nao_locomotion.loop.mpc_observation import mpc_observation
+from nao_locomotion.loop.schedule_alignment import align_schedule
 from nao_locomotion.loop.stack_loop import LoopParams, StackLoop, TickRecord
 
-__all__ = ["LoopParams", "StackLoop", "TickRecord", "mpc_observation"]
+__all__ = ["LoopParams", "StackLoop", "TickRecord", "align_schedule", "mpc_observation"]
