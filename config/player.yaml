@@ -11,4 +11,5 @@ player:
     queue_depth: 100  # publisher history depth [messages]
     start_paused: false  # start paused (resume with space or ~/resume)
     wait_for_subscribers: 0.0  # wait up to this long for a subscriber on every topic before starting [s]
+    start_delay: 0.0  # wait this long before playing (after the subscriber wait), so late subscribers finish matching [s]
     exit_when_done: true  # end the process when playback is over

@@ -202,7 +202,8 @@ def test_replay_reproduces_messages_order_and_timing(wall_run, tmp_path):
                             "-p", f"topics:={topics}"], tmp_path)
     player = NodeProcess("nao_mpc_ros", "player",
                          [str(bag), "--ros-args", "-p", f"topics:={topics}",
-                          "-p", "wait_for_subscribers:=10.0"], tmp_path)
+                          "-p", "wait_for_subscribers:=10.0", "-p", "start_delay:=0.5"],
+                         tmp_path)
     assert wait_for(lambda: not player.alive(), 30.0), player.output()
     assert player.stop() == 0, player.output()
     time.sleep(0.3)
@@ -217,7 +218,8 @@ def test_replay_reproduces_messages_order_and_timing(wall_run, tmp_path):
     for topic in RELIABLE_TOPICS:
         a = [(t, data) for name, t, data in original if name == topic]
         b = [(t, data) for name, t, data in replayed if name == topic]
-        assert [d for _, d in a] == [d for _, d in b], topic  # same messages, same order
+        # same messages, same order
+        assert [d for _, d in a] == [d for _, d in b], (topic, len(a), len(b))
     with open(replay / "replay_0.mcap", "rb") as stream:
         published = [(c.topic, m.publish_time) for _, c, m in make_reader(stream).iter_messages()]
     shifts = np.concatenate([

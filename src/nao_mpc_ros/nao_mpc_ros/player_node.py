@@ -42,6 +42,8 @@ PLAYER_SCHEMA = (
     Param("start_paused", False, "", "start paused (resume with space or ~/resume)"),
     Param("wait_for_subscribers", 0.0, "s", "wait up to this long for a subscriber on every "
           "topic before starting", 0.0, 600.0),
+    Param("start_delay", 0.0, "s", "wait this long before playing (after the subscriber "
+          "wait), so late subscribers finish matching", 0.0, 600.0),
     Param("exit_when_done", True, "", "end the process when playback is over"),
 )
 
@@ -113,6 +115,7 @@ class PlayerNode(Node):
         start = meta.starting_time + int(p["start_offset"] * 1e9)
         try:
             self._wait_for_subscribers(p["wait_for_subscribers"])
+            self._stop.wait(p["start_delay"])
             self.get_logger().info(f"playing {len(self._outputs)} topics from "
                                    f"{self.reader.path} at rate {p['rate']}")
             while not self._stop.is_set():

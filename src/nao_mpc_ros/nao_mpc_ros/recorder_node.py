@@ -76,6 +76,7 @@ class RecorderNode(Node):
             raise ParameterError(f"cannot record: {exc}") from exc
         self._recorded: dict[str, object] = {}
         self._skipped: set[str] = set()
+        self._callbacks: dict[str, object] = {}
         self._last_sequence: dict[str, int] = {}
         self._publisher_count: dict[str, int] = {}
         #: Messages a single-publisher topic's sequence numbers show as never received.
@@ -122,8 +123,10 @@ class RecorderNode(Node):
             self._stop(str(exc))
             return
         qos = subscription_qos(publishers, self.params["queue_depth"])
-        self._recorded[topic] = self.create_subscription(
-            msg_class, topic, self._callback(topic, channel), qos, raw=True)
+        callback = self._callback(topic, channel)
+        self._recorded[topic] = self.create_subscription(msg_class, topic, callback, qos,
+                                                         raw=True)
+        self._callbacks[topic] = callback
         self.get_logger().info(f"recording {topic} [{type_name}]")
 
     def _callback(self, topic: str, channel: int):
@@ -171,10 +174,21 @@ class RecorderNode(Node):
         self.close()
         self.context.try_shutdown()
 
+    def _drain(self) -> None:
+        """Record what DDS already delivered but the stopped executor never handed over."""
+        for topic, sub in self._recorded.items():
+            callback = self._callbacks[topic]
+            try:
+                while (taken := sub.handle.take_message(sub.msg_type, True)) is not None:
+                    callback(taken[0], taken[1])
+            except Exception as exc:  # shutdown races: keep what was taken
+                self.get_logger().warning(f"draining {topic} stopped: {exc}")
+
     def close(self) -> None:
         """Finalise the bag (MCAP summary + metadata.yaml); safe to call twice."""
         if self.writer.closed:
             return
+        self._drain()
         for sub in self._recorded.values():
             self.destroy_subscription(sub)
         self._recorded.clear()
