@@ -39,10 +39,12 @@ RELIABLE_TOPICS = ["/joint_states", "/imu", "/l_foot/wrench", "/r_foot/wrench",
 KILL_LOSS_BOUND = 1.0
 #: Replay timing tolerance (s): when the player published each message (its DDS source
 #: timestamp) against the recorded log time, less the common offset. Scheduling on this
-#: shared 2-core machine makes the tail long: median 0.3 ms, p95 13 ms, max 55 ms measured.
+#: shared 2-core machine makes the tail long: median 0.3 ms, p95 13 ms, max 55 ms measured
+#: at load average ~2; p95 up to 85 ms at load average 4. The median catches rate/drift
+#: errors; the tail bounds are scheduling.
 REPLAY_MEDIAN_TOLERANCE = 0.005
-REPLAY_P95_TOLERANCE = 0.05
-REPLAY_MAX_TOLERANCE = 0.3
+REPLAY_P95_TOLERANCE = 0.15
+REPLAY_MAX_TOLERANCE = 0.5
 
 
 def publish(out_dir, duration: float, wait_topics: str = "") -> subprocess.Popen:
