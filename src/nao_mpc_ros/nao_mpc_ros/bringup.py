@@ -39,9 +39,9 @@ STACK = (
     ("nao_mpc_ros", "centroidal_mpc"),
 )
 SIM_ONLY = STACK[:1]
-#: Stop order: the controller first (the simulator's watchdog then holds the robot),
+#: Stop order: the simulator first (the world freezes, nothing falls after the run),
 #: the recorder last so it sees everything.
-STOP_ORDER = ["centroidal_mpc", "gait_scheduler", "state_estimator", "mujoco_sim", "recorder"]
+STOP_ORDER = ["mujoco_sim", "centroidal_mpc", "gait_scheduler", "state_estimator", "recorder"]
 
 
 def config_dir() -> pathlib.Path:

@@ -1,0 +1,117 @@
+"""The closed loop over real nodes in sim-time lockstep: the MPC keeps NAO up and walking.
+
+Simulator, estimator, gait scheduler and MPC run as separate processes over DDS; the
+MPC sees only the estimate. Assertions are on MuJoCo ground truth.
+"""
+
+from __future__ import annotations
+
+import math
+import signal
+
+import numpy as np
+import pytest
+from conftest import wait_for
+from stack_harness import StackObserver, node_args, start_stack
+
+pytestmark = pytest.mark.integration
+
+#: Wall-clock allowance per simulated second (lockstep runs at 0.1-0.4x real time on a
+#: loaded 2-core machine), plus the MPC's start-up.
+WALL_PER_SIM_SECOND = 25.0
+STARTUP = 120.0
+
+
+def _run_until(observer: StackObserver, t: float) -> None:
+    assert observer.wait_sim_time(t, STARTUP + WALL_PER_SIM_SECOND * t), \
+        f"sim time stuck at {observer.sim_time:.2f} s"
+
+
+def _mpc_ticks(observer: StackObserver) -> int:
+    with observer.lock:
+        return sum(1 for _, d in observer.diagnostics if "solve_time_ms" in d)
+
+
+@pytest.fixture
+def observer_factory():
+    made = []
+
+    def make(profile=None):
+        obs = StackObserver(profile)
+        made.append(obs)
+        return obs
+
+    yield make
+    for obs in made:
+        obs.close()
+
+
+def test_steps_in_place_without_falling(start_node, observer_factory):
+    observer = observer_factory()
+    start_stack(start_node, {"gait_scheduler": {"step_in_place": "true"}})
+    _run_until(observer, 1.0)
+    start = observer.position_at(1.0)
+    _run_until(observer, 5.0)
+    end = observer.position_at(5.0)
+    assert not observer.fallen
+    assert _mpc_ticks(observer) >= 100
+    # Each sole really left the floor (FSRs read nothing) for several swings of 0.3 s.
+    assert observer.unloaded_time("l", 1.0, 5.0) > 0.5
+    assert observer.unloaded_time("r", 1.0, 5.0) > 0.5
+    assert np.linalg.norm((end - start)[:2]) < 0.05
+    assert abs(end[2] - start[2]) < 0.02
+
+
+def test_walks_forward_at_least_60_percent_of_the_command(start_node, observer_factory):
+    speed, t_start, t_end = 0.2, 1.0, 6.0
+    observer = observer_factory(lambda t: (speed if t >= t_start else 0.0, 0.0, 0.0))
+    start_stack(start_node)
+    _run_until(observer, t_end)
+    assert not observer.fallen
+    distance = observer.position_at(t_end)[0] - observer.position_at(t_start)[0]
+    assert distance >= 0.6 * speed * (t_end - t_start), f"walked {distance:.3f} m"
+
+
+def test_over_speed_is_clamped_then_stops_and_starts_again(start_node, observer_factory):
+    # 1 m/s and a NaN burst: the gait clamps to its limit and refuses the NaN.
+    def profile(t):
+        if t < 1.0:
+            return (0.0, 0.0, 0.0)
+        if t < 1.5:
+            return (math.nan, 0.0, 0.0)
+        if t < 4.0:
+            return (1.0, 0.0, 0.0)
+        if t < 6.0:
+            return (0.0, 0.0, 0.0)
+        return (0.1, 0.0, 0.0)
+
+    observer = observer_factory(profile)
+    nodes = start_stack(start_node)
+    _run_until(observer, 8.0)
+    assert not observer.fallen
+    assert all(n.alive() for n in nodes.values())
+    with observer.lock:
+        filtered = np.array(observer.filtered)
+    assert filtered[:, 1].max() <= 0.3 + 1e-9
+    assert np.all(np.isfinite(filtered[:, 1]))
+    stopped = observer.position_at(5.5)[0]
+    assert abs(observer.position_at(6.0)[0] - stopped) < 0.02
+    assert observer.position_at(8.0)[0] - observer.position_at(6.0)[0] > 0.05
+    assert "refused" in nodes["gait_scheduler"].output()
+
+
+def test_killed_mpc_leaves_the_robot_standing_and_a_restart_takes_over(
+        start_node, observer_factory):
+    observer = observer_factory()
+    nodes = start_stack(start_node)
+    _run_until(observer, 1.5)
+    nodes["centroidal_mpc"].stop(signal.SIGKILL)
+    killed_at = observer.sim_time
+    _run_until(observer, killed_at + 2.0)
+    assert not observer.fallen
+    assert "watchdog" in nodes["mujoco_sim"].output()
+    ticks_before = _mpc_ticks(observer)
+    start_node("nao_mpc_ros", "centroidal_mpc", *node_args("centroidal_mpc"))
+    assert wait_for(lambda: _mpc_ticks(observer) > ticks_before + 50, STARTUP + 60.0)
+    _run_until(observer, observer.sim_time + 1.0)
+    assert not observer.fallen
