@@ -61,8 +61,8 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
     assert all(list(p.positions) == [1.0, 1.0] and list(p.velocities) == [0.0, 0.0]
                and list(p.effort) == [0.0, 0.0] for p in sch.points)
     stamps = [stamp_to_seconds(m.header.stamp) for m in
-              probe.messages("/gait/contact_schedule")[-5:]]
-    assert np.allclose(np.diff(stamps), 0.02, atol=0.015)
+              probe.messages("/gait/contact_schedule")[-11:]]
+    assert np.median(np.diff(stamps)) == pytest.approx(0.02, abs=0.005)
 
     assert wait_for(lambda: cmd.get_subscription_count() > 0, 10.0)
     cmd.publish(twist(0.5, 0.0, 1.0))   # teleop_twist_keyboard's default speeds
@@ -92,22 +92,33 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
     assert node.alive()
 
 
-def test_schedule_follows_the_simulated_clock(start_node, probe):
+def test_schedule_ticks_on_the_grid_of_a_lockstep_clock(start_node, probe):
+    """Like the simulator in lockstep: the clock advances 1 ms at a time and stops at each
+    20 ms tick until that tick's schedule arrives. The node starts with the clock already
+    running (off the grid), and still answers every tick with a schedule stamped on it."""
     node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true")
     clock = probe.publisher(Clock, "/clock", qos.CLOCK)
     assert wait_for(lambda: clock.get_subscription_count() > 0, 20.0), node.output()
-    time.sleep(1.0)
-    t = 5.0
-    while t < 7.0:
-        clock.publish(Clock(clock=seconds_to_stamp(t)))
-        t += 0.001
-        time.sleep(0.0005)
-    assert wait_for(lambda: len(probe.messages("/gait/contact_schedule")) > 20, 10.0)
-    stamps = np.array([stamp_to_seconds(m.header.stamp)
-                       for m in probe.messages("/gait/contact_schedule")])
-    assert np.all((stamps >= 5.0) & (stamps < 7.0))
-    # Ticks fall on the 20 ms grid of the simulated clock (to its 1 ms resolution).
-    assert np.median(np.diff(stamps)) == pytest.approx(0.02, abs=1.5e-3)
+    ns = 5_007_000_000   # integer nanoseconds: exact grid arithmetic
+
+    def stamped(t_ns):
+        return any(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec >= t_ns
+                   for m in probe.messages("/gait/contact_schedule")[-3:])
+
+    ticks = []
+    while len(ticks) < 30:
+        ns += 1_000_000
+        clock.publish(Clock(clock=seconds_to_stamp(ns * 1e-9)))
+        if ns % 20_000_000 == 0:
+            # The node may miss the first ticks while it starts: republish the clock.
+            if not wait_for(lambda t=ns: stamped(t), 0.5, period=0.002):
+                assert ns < 5_007_000_000 + 10**9, node.output()
+                continue
+            ticks.append(ns)
+    stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
+              for m in probe.messages("/gait/contact_schedule")}
+    answered = [t for t in ticks if t in stamps]
+    assert answered == ticks[-len(answered):] and len(answered) >= 25, (ticks, sorted(stamps))
     assert node.alive()
 
 

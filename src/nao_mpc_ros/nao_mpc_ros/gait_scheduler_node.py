@@ -3,8 +3,8 @@
 Subscribes ``/cmd_vel`` (geometry_msgs/Twist: linear.x, linear.y in m/s, angular.z in
 rad/s; the other components are ignored) and ``/state_estimate/contacts``
 (sensor_msgs/JointState from the estimator, position = contact flags) for touchdown
-events. Every ``tick_period`` of the clock in use (sim time under the simulator) it
-publishes:
+events. At every multiple of ``tick_period`` of the clock in use (sim time under the
+simulator; the first clock reading at or after k * tick_period) it publishes:
 
 * ``/gait/contact_schedule`` (trajectory_msgs/JointTrajectory): header.stamp = schedule
   start t0; joint_names ["l_sole", "r_sole"]; point k at time_from_start k * dt
@@ -23,6 +23,7 @@ clamped; both with a rate-limited warning.
 
 from __future__ import annotations
 
+import numpy as np
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
@@ -93,7 +94,10 @@ class GaitSchedulerNode(Node):
             self.create_subscription(JointState, "/state_estimate/contacts",
                                      self._on_contacts, qos.SENSOR)
         self._t_last: float | None = None
-        self.create_timer(self.params["tick_period"], self._tick)
+        self._tick_index: int | None = None
+        # Ticks sit on the grid k * tick_period of the clock (where the MPC's ticks are),
+        # whenever the node started: poll at a tenth of the period, publish on crossing.
+        self.create_timer(self.params["tick_period"] / 10.0, self._poll)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.get_logger().info(
             f"gait: swing {self.params['swing_duration']} s, double support "
@@ -140,13 +144,21 @@ class GaitSchedulerNode(Node):
             return None
         return flags
 
-    def _tick(self) -> None:
+    def _poll(self) -> None:
         now = self.get_clock().now()
         t = now.nanoseconds * 1e-9
         if self._t_last is not None and t < self._t_last:
             self.get_logger().warning("clock went back: gait and command filter reset")
             self._reset()
+            self._tick_index = None
         self._t_last = t
+        index = int(np.floor(t / self.params["tick_period"] + 1e-6))
+        if index == self._tick_index:
+            return
+        self._tick_index = index
+        self._tick(now, t)
+
+    def _tick(self, now, t: float) -> None:
         command = self.filter.step(t)
         schedule = self.scheduler.step(GaitObservation(command, self._measured(t)), t)
         stamp = now.to_msg()
