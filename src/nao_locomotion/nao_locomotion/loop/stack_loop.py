@@ -53,15 +53,27 @@ class LoopParams:
 
 @dataclass(frozen=True)
 class TickRecord:
-    """What one tick did and what the robot really did (ground truth, world frame)."""
+    """What one tick did and what the robot really did (ground truth, world frame).
+
+    Quaternions (x, y, z, w) torso -> world; ``true_sole_position`` (2, 3) the sole
+    origins (m, left then right) and ``true_sole_yaw`` (2,) their headings (rad);
+    ``joint_speed_peak`` (25,) the largest measured |v| of each motor (MOTOR_JOINTS order)
+    over the tick's sensor samples (rad/s); ``gait_mode`` the scheduler's mode.
+    """
 
     t: float
     command: tuple[float, float, float]
     true_position: np.ndarray
     true_velocity_world: np.ndarray
     true_yaw: float
+    true_orientation: np.ndarray
+    true_sole_position: np.ndarray
+    true_sole_yaw: np.ndarray
     estimated_position: np.ndarray
     estimated_velocity_world: np.ndarray
+    estimated_orientation: np.ndarray
+    joint_speed_peak: np.ndarray
+    gait_mode: str
     schedule_contact: np.ndarray
     measured_contact: np.ndarray
     true_sole_force_z: np.ndarray
@@ -100,6 +112,7 @@ class StackLoop:
         self.gait = GaitScheduler(p.gait)
         self._sensor_steps = round(p.sensor_period / self.sim.dt)
         self._samples_per_tick = round(p.control_period / p.sensor_period)
+        self._soles = [self.sim.mj.site_id[s] for s in SOLE_FRAMES]
         self.reset()
 
     def reset(self) -> None:
@@ -125,9 +138,11 @@ class StackLoop:
 
     def tick(self, profile: Profile) -> TickRecord:
         """Advance one control period and answer the new tick."""
+        peak = np.zeros(len(MOTOR_JOINTS))
         for _ in range(self._samples_per_tick):
             self.sim.step(self._sensor_steps)
             self._feed_estimator()
+            peak = np.maximum(peak, np.abs(self.last_observation.v))
         obs, est, t = self.last_observation, self.estimate, self.sim.time
         self.command_filter.request(*profile(t), t)
         filtered = self.command_filter.step(t)
@@ -151,8 +166,15 @@ class StackLoop:
         return TickRecord(
             t=t, command=(cmd.vx, cmd.vy, cmd.wz), true_position=obs.base_pos.copy(),
             true_velocity_world=_rotation(obs.base_quat_xyzw) @ obs.base_lin_vel,
-            true_yaw=_yaw(obs.base_quat_xyzw), estimated_position=est.position.copy(),
+            true_yaw=_yaw(obs.base_quat_xyzw), true_orientation=obs.base_quat_xyzw.copy(),
+            true_sole_position=np.array([self.sim.data.site_xpos[i] for i in self._soles]),
+            true_sole_yaw=np.array([np.arctan2(self.sim.data.site_xmat[i][3],
+                                               self.sim.data.site_xmat[i][0])
+                                    for i in self._soles]),
+            estimated_position=est.position.copy(),
             estimated_velocity_world=est.linear_velocity_world.copy(),
+            estimated_orientation=np.asarray(est.orientation, dtype=float).copy(),
+            joint_speed_peak=peak, gait_mode=self.gait.mode,
             schedule_contact=schedule.contact[0].copy(),
             measured_contact=np.asarray(est.contact, dtype=bool).copy(),
             true_sole_force_z=np.array([obs.true_sole_wrench[s][2] for s in SOLE_FRAMES]),

@@ -1,0 +1,123 @@
+#!/usr/bin/env python3
+"""Run walking scenarios in-process (StackLoop) and print one JSON line of figures each.
+
+Examples:
+    python scripts/run_scenarios.py --list
+    python scripts/run_scenarios.py walk_fwd_0.2 --seeds 0 1 2
+    python scripts/run_scenarios.py 'push_stand_*' --markdown /tmp/pushes.md
+    python scripts/run_scenarios.py walk_fwd_0.3 --set mpc.w_foothold=2e4 gait.swing_duration=0.25
+
+``--set`` overrides a parameter of the loop: ``mpc.<MpcConfig field>``, ``gait.<name>``,
+``filter.<name>`` (command filter), ``estimator.<name>``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import fnmatch
+import json
+import math
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from nao_locomotion.loop import LoopParams
+from nao_locomotion.loop.scenarios import DEFAULT_IMU_NOISE, SCENARIOS, run_scenario
+from nao_locomotion.sim import SimParams
+
+COLUMNS = ("scenario", "seed", "fell", "fall_time", "vx_mean", "vx_ratio", "vy_mean", "wz_mean",
+           "width_mean_m", "slip_max_mm", "stop_time", "drift_fraction", "vel_rmse",
+           "orient_err_max_deg", "joint_speed_p99", "solve_ms_median")
+
+
+def _value(text: str):
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return {"true": True, "false": False}.get(text.lower(), text)
+
+
+def loop_params(settings: list[str]) -> LoopParams:
+    base = LoopParams(sim=SimParams(imu=DEFAULT_IMU_NOISE))
+    mpc, gait, filt, est = {}, dict(base.gait), dict(base.command_filter), dict(base.estimator)
+    targets = {"mpc": mpc, "gait": gait, "filter": filt, "estimator": est}
+    for item in settings:
+        key, _, text = item.partition("=")
+        group, _, name = key.partition(".")
+        if group not in targets or not name or not text:
+            raise SystemExit(f"bad --set {item!r}: use group.name=value, group in {list(targets)}")
+        targets[group][name] = _value(text)
+    return replace(base, mpc=replace(base.mpc, **mpc), gait=gait, command_filter=filt,
+                   estimator=est)
+
+
+def _cell(value) -> str:
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.3g}"
+    return "" if value is None else str(value)
+
+
+def markdown(rows: list[dict]) -> str:
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines += ["| " + " | ".join(_cell(r.get(c)) for c in COLUMNS) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _jsonable(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return _jsonable(value.item())
+    return value
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("names", nargs="*", help="scenario names or glob patterns")
+    parser.add_argument("--all", action="store_true", help="run every scenario")
+    parser.add_argument("--list", action="store_true", help="list the scenarios and exit")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0],
+                        help="seeds (0 = nominal start phase and noise seed 0)")
+    parser.add_argument("--duration", type=float, help="cut every scenario to this (s)")
+    parser.add_argument("--set", nargs="+", default=[], metavar="GROUP.NAME=VALUE")
+    parser.add_argument("--markdown", type=Path, help="append a markdown table to this file")
+    parser.add_argument("--dump", type=Path, help="save each run's records (npz) here")
+    args = parser.parse_args(argv)
+    if args.list:
+        for name, s in SCENARIOS.items():
+            print(f"{name:24s} {s.duration:5.1f} s  segments={list(s.segments)} "
+                  f"pushes={list(s.pushes)}")
+        return 0
+    names = list(SCENARIOS) if args.all else [
+        n for pattern in args.names for n in SCENARIOS if fnmatch.fnmatch(n, pattern)]
+    if not names:
+        parser.error("no scenario selected (see --list)")
+    params = loop_params(args.set)
+    rows = []
+    for name in names:
+        for seed in args.seeds:
+            scenario = SCENARIOS[name].with_seed(seed)
+            if args.duration:
+                scenario = scenario.shortened(args.duration)
+            figures, records = run_scenario(scenario, params)
+            row = {k: _jsonable(v) for k, v in figures.items()}
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+            if args.dump:
+                args.dump.mkdir(parents=True, exist_ok=True)
+                fields = records[0].__dataclass_fields__
+                np.savez(args.dump / f"{name}_s{seed}.npz", **{
+                    f: np.array([getattr(r, f) for r in records]) for f in fields})
+    if args.markdown:
+        with args.markdown.open("a") as out:
+            out.write(markdown(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

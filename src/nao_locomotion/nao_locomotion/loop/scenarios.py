@@ -1,0 +1,174 @@
+"""Named walking scenarios (command profiles, pushes) and their figures.
+
+A :class:`Scenario` is a piecewise-constant velocity request (the ``/cmd_vel`` a user or
+script would send, before the command filter's clamping and ramp) and torso pushes, on a
+timeline starting at the first control tick. :meth:`Scenario.with_seed` varies a run:
+the IMU noise seed and a start phase (all command and push times shifted by up to
+0.4 s). :func:`evaluate` turns the records of a run into the figures of the walking
+issues; :func:`run_scenario` runs one in-process on :class:`StackLoop`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from nao_locomotion.loop import metrics
+from nao_locomotion.loop.stack_loop import LoopParams, StackLoop, TickRecord
+from nao_locomotion.sim import SimParams
+from nao_locomotion.sim.simulator import ImuNoise
+
+Command = tuple[float, float, float]
+#: The sensor noise of config/mujoco_sim.yaml (the nodes' simulator).
+DEFAULT_IMU_NOISE = ImuNoise(gyro_std=0.002, accel_std=0.02, orientation_std=0.001)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One scenario; times in s from the start of the run (before the phase shift).
+
+    Attributes:
+        segments: (start time, (vx, vy, wz)) requests, each holding until the next.
+        pushes: (time, (fx, fy, fz)) torso pushes (N, world) of the sim's push duration.
+        steady: window (s) of the steady-walk figures; None = no speed figures.
+        stop_at: time of a zero request whose stop-to-standing time is measured.
+        gait / command_filter: overrides of those parameter sets.
+        offset: start phase (s) added to every segment and push time.
+        seed: IMU noise seed.
+    """
+
+    name: str
+    duration: float
+    segments: tuple[tuple[float, Command], ...] = ()
+    pushes: tuple[tuple[float, tuple[float, float, float]], ...] = ()
+    steady: tuple[float, float] | None = None
+    stop_at: float | None = None
+    gait: dict = field(default_factory=dict)
+    command_filter: dict = field(default_factory=dict)
+    offset: float = 0.0
+    seed: int = 0
+
+    def with_seed(self, seed: int) -> Scenario:
+        """This scenario with IMU noise ``seed`` and a start phase drawn from it."""
+        offset = 0.0 if seed == 0 else float(np.random.default_rng(seed).uniform(0.0, 0.4))
+        return replace(self, seed=seed, offset=offset)
+
+    def request(self, t: float) -> Command:
+        """The requested (unfiltered) command at time ``t`` (s)."""
+        current: Command = (0.0, 0.0, 0.0)
+        for start, command in self.segments:
+            if t + 1e-9 >= start + self.offset:
+                current = command
+        return current
+
+    def shortened(self, duration: float) -> Scenario:
+        """The same scenario cut to ``duration`` s (a quick look; steady window clipped)."""
+        steady = None if self.steady is None else (
+            min(self.steady[0], duration / 4), min(self.steady[1], duration))
+        return replace(self, duration=duration, steady=steady)
+
+    def push_times(self) -> dict[float, tuple[float, float, float]]:
+        return {t + self.offset: f for t, f in self.pushes}
+
+    def loop_params(self, base: LoopParams | None = None) -> LoopParams:
+        """Loop parameters with this scenario's overrides and IMU noise seed."""
+        base = base or LoopParams(sim=SimParams(imu=DEFAULT_IMU_NOISE))
+        sim = replace(base.sim, imu=replace(base.sim.imu, seed=self.seed))
+        return replace(base, sim=sim, gait={**base.gait, **self.gait},
+                       command_filter={**base.command_filter, **self.command_filter})
+
+
+def _walk(name, command, duration=20.0, **kw) -> Scenario:
+    return Scenario(name, duration, ((0.0, command),), steady=(duration / 4, duration), **kw)
+
+
+def _push(name, force, walk: Command | None, at: float) -> Scenario:
+    segments = ((0.0, walk),) if walk else ()
+    return Scenario(name, at + 3.0, segments, ((at, force),))
+
+
+def random_profile(seed: int, duration: float = 60.0, hold: float = 3.0) -> Scenario:
+    """Seeded random requests, one per ``hold`` s, a fifth of them zero (stand)."""
+    rng = np.random.default_rng(1000 + seed)
+    segments = []
+    for k in range(int(duration / hold)):
+        if rng.uniform() < 0.2:
+            command = (0.0, 0.0, 0.0)
+        else:
+            command = (float(rng.uniform(-0.1, 0.25)), float(rng.uniform(-0.08, 0.08)),
+                       float(rng.uniform(-0.4, 0.4)))
+        segments.append((k * hold, tuple(round(c, 3) for c in command)))
+    return Scenario(f"random_{duration:g}s", duration, tuple(segments))
+
+
+def _library() -> dict[str, Scenario]:
+    out: list[Scenario] = [
+        Scenario("stand_60s", 60.0),
+        Scenario("step_in_place_30s", 30.0, gait={"step_in_place": True}, steady=(5.0, 30.0)),
+    ]
+    directions = {"fwd": (1, 0), "back": (-1, 0), "left": (0, 1), "right": (0, -1)}
+    for d, (ux, uy) in directions.items():
+        for f in (5, 10, 15):
+            out.append(_push(f"push_stand_{d}_{f}N", (f * ux, f * uy, 0.0), None, 2.0))
+        out.append(_push(f"push_walk_{d}_10N", (10 * ux, 10 * uy, 0.0), (0.2, 0.0, 0.0), 6.0))
+    for v in (0.1, 0.2, 0.3):
+        out.append(_walk(f"walk_fwd_{v:g}", (v, 0.0, 0.0)))
+    out += [
+        _walk("walk_back_0.1", (-0.1, 0.0, 0.0)),
+        _walk("walk_left_0.1", (0.0, 0.1, 0.0)),
+        _walk("walk_right_0.1", (0.0, -0.1, 0.0)),
+        _walk("turn_spot_left_0.5", (0.0, 0.0, 0.5), duration=12.0),
+        _walk("turn_spot_right_0.5", (0.0, 0.0, -0.5), duration=12.0),
+        _walk("turn_walk_left_0.5", (0.1, 0.0, 0.5), duration=12.0),
+        _walk("turn_walk_right_0.5", (0.1, 0.0, -0.5), duration=12.0),
+        Scenario("stop_from_0.2", 9.0, ((0.0, (0.2, 0.0, 0.0)), (6.0, (0.0, 0.0, 0.0))),
+                 steady=(3.0, 6.0), stop_at=6.0),
+        random_profile(0),
+    ]
+    for v in (0.35, 0.4, 0.45, 0.5):
+        out.append(_walk(f"walk_fwd_{v:g}", (v, 0.0, 0.0),
+                         command_filter={"max_forward_speed": v}))
+    return {s.name: s for s in out}
+
+
+SCENARIOS: dict[str, Scenario] = _library()
+
+
+def steady_command(scenario: Scenario) -> Command | None:
+    """The request over the steady window, when it is constant there."""
+    if scenario.steady is None:
+        return None
+    lo, hi = (t + scenario.offset for t in scenario.steady)
+    commands = {scenario.request(t) for t in np.linspace(lo, hi - 1e-3, 50)}
+    return commands.pop() if len(commands) == 1 else None
+
+
+def evaluate(scenario: Scenario, records: list[TickRecord]) -> dict:
+    """The figures of one run of ``scenario`` (see :mod:`metrics`)."""
+    out: dict = {"scenario": scenario.name, "seed": scenario.seed,
+                 "offset": round(scenario.offset, 3), "duration": scenario.duration}
+    out.update(metrics.run_figures(records))
+    out.update(metrics.stance_slip(records))
+    out.update(metrics.stance_width(records))
+    out.update(metrics.estimator_error(records))
+    if scenario.steady is not None:
+        window = tuple(t + scenario.offset for t in scenario.steady)
+        command = steady_command(scenario)
+        out["command"] = command
+        out.update(metrics.walking_figures(records, window, command))
+    if scenario.stop_at is not None:
+        out["stop_time"] = metrics.stop_time(records, scenario.stop_at + scenario.offset)
+    if scenario.pushes:
+        out["survived"] = not out["fell"]
+    return out
+
+
+def run_scenario(scenario: Scenario, params: LoopParams | None = None
+                 ) -> tuple[dict, list[TickRecord]]:
+    """Run ``scenario`` in-process from ``params`` (the nodes' defaults with the
+    simulator's sensor noise if None); returns (figures, records)."""
+    loop = StackLoop(scenario.loop_params(params))
+    records = loop.run(scenario.duration + scenario.offset,
+                       lambda t: scenario.request(t), pushes=scenario.push_times())
+    return evaluate(scenario, records), records
