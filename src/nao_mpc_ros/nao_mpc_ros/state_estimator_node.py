@@ -180,15 +180,17 @@ class StateEstimatorNode(Node):
     def _check_streams(self) -> None:
         now = time.monotonic()
         timeout = self.params["stale_timeout"]
-        silent = [k for k, t in self._received.items()
-                  if now - (t if t is not None else self._started) > timeout]
+        ages = {k: now - (t if t is not None else self._started)
+                for k, t in self._received.items()}
+        silent = [k for k, age in ages.items() if age > timeout]
+        flowing = [k for k, age in ages.items() if age < 0.5 * timeout]
         if self.sync.dropped > self._dropped_reported:
             self._dropped_reported = self.sync.dropped
             self.get_logger().warning(f"{self.sync.dropped} incomplete sensor samples "
                                       "dropped so far", throttle_duration_sec=THROTTLE)
         if not silent:
             return
-        if len(silent) == len(STREAMS):
+        if not flowing:
             self.get_logger().warning(f"no sensor data for over {timeout:.1f} s (simulator "
                                       "paused or not running); no estimate published",
                                       throttle_duration_sec=THROTTLE * 5)
