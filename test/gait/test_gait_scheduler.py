@@ -218,3 +218,18 @@ def test_horizon_predicts_the_stop_sequence(t_stop, closing):
     np.testing.assert_array_equal(ahead.contact[1:], flags)
     _, flags = run(sched, t_stop + 26 * DT, t_stop + 1.2, command())
     assert sched.mode == "standing" and np.all(flags[-1] == 1.0)
+
+
+def test_explicit_touchdown_report():
+    sched = make()
+    run(sched, 0.0, 0.52, command(vx=0.1))   # left swing 0.3..0.6, progress 0.73 at 0.52
+    assert not sched.touchdown(RIGHT, 0.52)  # not the swinging foot
+    assert sched.touchdown(LEFT, 0.52)
+    sch = sched.step(GaitObservation(command(vx=0.1)), 0.52)
+    assert sch.contact[0, LEFT] == 1.0 and sched.current.kind == "double_support"
+    # The right swing now starts a double support later: 0.62 instead of 0.7.
+    assert sch.contact[5, RIGHT] == 0.0 and sch.contact[4, RIGHT] == 1.0
+    assert sched.touchdowns == [(LEFT, 0.52, "early")]
+    sched = make()
+    run(sched, 0.0, 0.34, command(vx=0.1))
+    assert not sched.touchdown(LEFT, 0.34)   # progress 0.13 < touchdown_min_progress
