@@ -63,7 +63,7 @@ STREAMS = ("joint_states", "imu", "l_foot", "r_foot")
 THROTTLE = 2.0
 #: The sensor profile with a deeper queue: the simulator sends a control period's
 #: samples in one burst, and a late sample is still worth fusing.
-SENSOR_IN = QoSProfile(depth=200, reliability=qos.SENSOR.reliability,
+SENSOR_IN = QoSProfile(depth=max(200, qos.SENSOR.depth), reliability=qos.SENSOR.reliability,
                        history=qos.SENSOR.history)
 
 
