@@ -12,11 +12,12 @@ from rclpy.qos import (
 CLOCK = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
                    history=HistoryPolicy.KEEP_LAST)
 #: High-rate sensor streams (joint states, IMU, foot wrenches, ground truth): reliable,
-#: so the recorder and lockstep consumers lose nothing on loopback.
-SENSOR = QoSProfile(depth=20, reliability=ReliabilityPolicy.RELIABLE,
+#: with a history of 1 s at 500 Hz so a reader stalled by a loaded machine (the
+#: recorder, a lockstep consumer) catches up instead of losing samples.
+SENSOR = QoSProfile(depth=500, reliability=ReliabilityPolicy.RELIABLE,
                     history=HistoryPolicy.KEEP_LAST)
-#: Commands and plans: reliable, latest few.
-COMMAND = QoSProfile(depth=5, reliability=ReliabilityPolicy.RELIABLE,
+#: Commands and plans: reliable, 1 s of 50 Hz ticks for the same reason.
+COMMAND = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
                      history=HistoryPolicy.KEEP_LAST)
 #: Latched state (robot description, fallen flag): late joiners get the last value.
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,

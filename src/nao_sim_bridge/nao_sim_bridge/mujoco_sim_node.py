@@ -143,9 +143,12 @@ class MujocoSimNode(Node):
 
     def _on_timer(self) -> None:
         start = time.monotonic()
-        if self.lockstep:
+        # Lockstep only while a controller publishes plans; without one the world runs at
+        # the real-time pace, so subscribers and a starting controller are not flooded.
+        if self.lockstep and self.count_publishers(PLAN_TOPIC) > 0:
             while time.monotonic() - start < SLICE and not self._blocked():
                 self._run_period()
+            self._anchor = (time.monotonic(), self.sim.step_count)
             return
         wall0, step0 = self._anchor
         rtf = self.params["real_time_factor"]
