@@ -43,6 +43,15 @@ class MpcConfig:
     qp_max_iter: int = 50  #: interior-point iteration cap per QP
     qp_tol: float = 1.0e-6  #: QP residual tolerance
     bound_inf: float = 1.0e4  #: stands for an infinite bound in the QP
+    #: QP of each Gauss-Newton step: "structured" = the full OCP QP through CasADi's HPIPM;
+    #: "eliminated" = stage equality rows eliminated, HPIPM's C API (same solution)
+    qp_solver: str = "structured"
+    #: HPIPM preset ("speed_abs", "speed", "balance", "robust")
+    qp_mode: str = "robust"
+
+
+CHOICES = {"qp_solver": ("structured", "eliminated"),
+           "qp_mode": ("speed_abs", "speed", "balance", "robust")}
 
 
 def mpc_schema() -> tuple[Param, ...]:
@@ -62,7 +71,8 @@ def mpc_schema() -> tuple[Param, ...]:
             value = list(value)
         low, high = ranges.get(f.name, (0.0, 1e8) if isinstance(value, float) else (None, None))
         unit = "s" if f.name == "dt" else ""
-        params.append(Param(f.name, value, unit, f"centroidal MPC {f.name}", low, high))
+        params.append(Param(f.name, value, unit, f"centroidal MPC {f.name}", low, high,
+                            CHOICES.get(f.name)))
     return tuple(params)
 
 

@@ -26,6 +26,7 @@ from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.model import SOLE_FRAMES, joint_limits, load_robot_model
 from nao_locomotion.mpc.compiled import BufferedFunction, compiled_map
 from nao_locomotion.mpc.config import MpcConfig
+from nao_locomotion.mpc.eliminated_qp import EliminatedQp
 from nao_locomotion.mpc.kinematics import reduced_model
 from nao_locomotion.mpc.ocp import CORNERS, CentroidalOcp, yaw_of
 from nao_locomotion.mpc.references import ReferenceGenerator
@@ -72,8 +73,9 @@ class CentroidalMPC:
         self._add_map = ocp.f_add.map(N + 1)
         self._residual_map = ocp.f_residual.map(N)
         self._points_map = ocp.dyn.f_points.map(N + 1)
-        self.qp = StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
-                               tol=cfg.qp_tol, inf=cfg.bound_inf)
+        qp_class = EliminatedQp if cfg.qp_solver == "eliminated" else StructuredQp
+        self.qp = qp_class(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
+                           tol=cfg.qp_tol, inf=cfg.bound_inf, mode=cfg.qp_mode)
         self._sole_fun = self._sole_function()
         self._sole_map = self._sole_fun.map(N + 1)
         self.references = self._reference_generator(q_nominal)
@@ -205,7 +207,9 @@ class CentroidalMPC:
         lx[:, 12:] = lx_raw[13:] - X[:, 13:]
         ux[:, 12:] = ux_raw[13:] - X[:, 13:]
         lx[0] = ux[0] = 0.0
-        lu, uu = lu - U_ref, uu - U_ref
+        # Shift the finite bounds to the step; ±big keeps meaning "no bound".
+        lu = np.where(np.abs(lu) >= big, lu, lu - U_ref)
+        uu = np.where(np.abs(uu) >= big, uu, uu - U_ref)
         return lg, ug, lx, ux, lu, uu
 
     def _linearize(self, X, U, P):
@@ -235,27 +239,29 @@ class CentroidalMPC:
         params = self.references.update(t, schedule, command, com, x0[0:3] / self.ocp.mass,
                                         yaw_of(quat), (pos.T, sole_yaws))
         X, U = self._warm_start(x0, t, params)
-        iterations, qp_time = 0, 0.0
+        iterations = 0
+        timing = dict.fromkeys(("linearize_time", "qp_time", "qp_total_time"), 0.0)
         for _ in range(max(1, sqp_iterations)):
+            lin_start = time.perf_counter()
             blocks, _ = self._linearize(X, U, params)
+            timing["linearize_time"] += time.perf_counter() - lin_start
             lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, U)
-            lbz, ubz = self.qp.stack_bounds(lx, ux, lu, uu)
-            sol = self.qp.solve(blocks, lbz, ubz, lg, ug)
+            sol = self.qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug)
             iterations += sol.iterations
-            qp_time += sol.solve_time
+            timing["qp_time"] += sol.solve_time
+            timing["qp_total_time"] += sol.total_time
             if not sol.success:
                 return self._failure(t, f"failed: QP {sol.status}", start, iterations)
-            dX, dU = self.qp.split(sol.dz)
-            X = np.asarray(self._add_map(X.T, dX.T)).T
-            U = U + dU
-            if np.max(np.abs(sol.dz)) < 1e-9:
+            X = np.asarray(self._add_map(X.T, sol.dx.T)).T
+            U = U + sol.du
+            if max(np.max(np.abs(sol.dx)), np.max(np.abs(sol.du))) < 1e-9:
                 break
         if not (np.all(np.isfinite(X)) and np.all(np.isfinite(U))):
             return self._failure(t, "failed: non-finite plan", start, iterations)
         self._X, self._U, self._t_plan = X, U, t
         self._schedule, self._params = schedule, params
         result = self._result(t, X, U, params, schedule, "ok", True, iterations, start)
-        result.extras["qp_time"] = qp_time
+        result.extras.update(timing)
         self._last = result
         del cfg
         return result

@@ -9,6 +9,7 @@ with precomputed index arrays, so building the QP costs a few numpy copies per t
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import casadi as ca
@@ -19,13 +20,16 @@ from nao_locomotion.mpc.compiled import BufferedFunction
 
 @dataclass
 class QpSolution:
-    """Result of one QP: step, success, interior-point iterations, solver wall time (s)."""
+    """Result of one QP: steps δX (N+1, ndx) and δU (N, nu), success, interior-point
+    iterations, status, the QP solver's wall time and the whole call's (s)."""
 
-    dz: np.ndarray
+    dx: np.ndarray
+    du: np.ndarray
     success: bool
     iterations: int
     status: str
     solve_time: float
+    total_time: float
 
 
 def _block_entries(row0: int, col0: int, nrows: int, ncols: int):
@@ -99,7 +103,16 @@ class StructuredQp:
             raise ValueError("duplicate entries in the QP pattern")
         return sp, index
 
-    def solve(self, blocks: dict, lbz, ubz, lba, uba) -> QpSolution:
+    def solve_stages(self, blocks, lx, ux, lu, uu, lg, ug) -> QpSolution:
+        """Solve from stage blocks (see :meth:`solve`) and per-stage bounds (N+1 or N rows)."""
+        start = time.perf_counter()
+        lbz, ubz = self.stack_bounds(lx, ux, lu, uu)
+        dz, success, iterations, status, solve_time = self.solve(blocks, lbz, ubz, lg, ug)
+        dx, du = self.split(dz)
+        return QpSolution(dx, du, success, iterations, status, solve_time,
+                          time.perf_counter() - start)
+
+    def solve(self, blocks: dict, lbz, ubz, lba, uba):
         """Solve the QP from stage blocks.
 
         Args:
@@ -107,6 +120,9 @@ class StructuredQp:
                 ndx), ``D`` (N, ng, nu), ``c`` (N, ng), ``Q`` (N+1, ndx, ndx), ``S`` (N, nu,
                 ndx), ``R`` (N, nu, nu), ``qx`` (N+1, ndx), ``qu`` (N, nu).
             lbz / ubz: (nz,) variable bounds. lba / uba: bounds of the path rows (N, ng).
+
+        Returns:
+            (z step, success, iterations, status, HPIPM wall time s).
         """
         N = self.N
         Q, S, R = blocks["Q"], blocks["S"], blocks["R"]
@@ -134,9 +150,9 @@ class StructuredQp:
         stats = self._solver.stats()
         dz = out[self._res["x"]].copy()
         success = bool(stats.get("success", False)) and bool(np.all(np.isfinite(dz)))
-        return QpSolution(dz, success, int(stats.get("iter_count", -1)),
-                          str(stats.get("return_status", "")),
-                          float(stats.get("t_wall_solver", 0.0)) - wall_before)
+        return (dz, success, int(stats.get("iter_count", -1)),
+                str(stats.get("return_status", "")),
+                float(stats.get("t_wall_solver", 0.0)) - wall_before)
 
     def split(self, dz: np.ndarray):
         """(δX (N+1, ndx), δU (N, nu)) from z."""
