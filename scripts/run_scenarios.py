@@ -8,7 +8,7 @@ Examples:
     python scripts/run_scenarios.py walk_fwd_0.3 --set mpc.w_foothold=2e4 gait.swing_duration=0.25
 
 ``--set`` overrides a parameter of the loop: ``mpc.<MpcConfig field>``, ``gait.<name>``,
-``filter.<name>`` (command filter), ``estimator.<name>``.
+``filter.<name>`` (command filter), ``estimator.<name>``, ``lowlevel.<LowLevelParams field>``.
 """
 
 from __future__ import annotations
@@ -43,16 +43,18 @@ def _value(text: str):
 
 def loop_params(settings: list[str]) -> LoopParams:
     base = LoopParams(sim=SimParams(imu=DEFAULT_IMU_NOISE))
-    mpc, gait, filt, est = {}, dict(base.gait), dict(base.command_filter), dict(base.estimator)
-    targets = {"mpc": mpc, "gait": gait, "filter": filt, "estimator": est}
+    mpc, low, gait = {}, {}, dict(base.gait)
+    filt, est = dict(base.command_filter), dict(base.estimator)
+    targets = {"mpc": mpc, "lowlevel": low, "gait": gait, "filter": filt, "estimator": est}
     for item in settings:
         key, _, text = item.partition("=")
         group, _, name = key.partition(".")
         if group not in targets or not name or not text:
             raise SystemExit(f"bad --set {item!r}: use group.name=value, group in {list(targets)}")
         targets[group][name] = _value(text)
-    return replace(base, mpc=replace(base.mpc, **mpc), gait=gait, command_filter=filt,
-                   estimator=est)
+    sim = replace(base.sim, low_level=replace(base.sim.low_level, **low))
+    return replace(base, sim=sim, mpc=replace(base.mpc, **mpc), gait=gait,
+                   command_filter=filt, estimator=est)
 
 
 def _cell(value) -> str:

@@ -16,7 +16,8 @@ Per stage k (x_k, u_k, p_k) the OCP has
   spec's state and input tracking (momentum from the commanded twist, nominal posture,
   zero joint velocity, even weight split) plus what makes it walk: CoM x/y, base height and
   orientation (yaw) references integrated from the command, the hip yaw-pitch coupling, and a
-  soft foothold (x/y, yaw) for the swing foot in late swing. Terminal cost = factor × the
+  soft foothold for the swing foot: x/y in late swing, yaw over the whole swing (a foot that
+  turns freely early in swing lands twisted). Terminal cost = factor × the
   state part of the stage cost.
 
 NAO's single hip yaw-pitch motor: both hip yaw-pitch joints stay free in the model, tied by a
@@ -44,9 +45,9 @@ from nao_locomotion.mpc.kinematics import SymbolicKinematics, quat_to_rotation
 P_CONTACT, P_SWING_VZ, P_SWING_ZREF = slice(0, 2), slice(2, 4), slice(4, 6)
 P_VEL, P_ANG_MOM, P_COM_XY, P_BASE_Z, P_YAW = (
     slice(6, 9), slice(9, 12), slice(12, 14), 14, 15)
-P_FOOT_XY, P_FOOT_YAW, P_FOOT_W, P_FORCE_Z = (
-    slice(16, 20), slice(20, 22), slice(22, 24), slice(24, 26))
-N_PARAM = 26
+P_FOOT_XY, P_FOOT_YAW, P_FOOT_W, P_FORCE_Z, P_YAW_W = (
+    slice(16, 20), slice(20, 22), slice(22, 24), slice(24, 26), slice(26, 28))
+N_PARAM = 28
 
 N_VEL_ROWS = 6 * len(SOLE_FRAMES)
 CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
@@ -162,7 +163,7 @@ class CentroidalOcp:
             yaw = p[P_FOOT_YAW][foot]
             yaw_error = rot[1, 0] * ca.cos(yaw) - rot[0, 0] * ca.sin(yaw)
             r.append(weight * np.sqrt(cfg.w_foothold) * (pos[0:2] - target))
-            r.append(weight * np.sqrt(cfg.w_foot_yaw) * yaw_error)
+            r.append(p[P_YAW_W][foot] * np.sqrt(cfg.w_foot_yaw) * yaw_error)
         return ca.vertcat(*r)
 
     def terminal_residual(self, x, p):

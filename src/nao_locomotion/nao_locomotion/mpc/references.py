@@ -8,7 +8,10 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
 * momentum: ``l = m v_world``, ``k_z = I_zz wz``;
 * foothold of a swinging sole (Raibert / capture-point style): at its touchdown node k_td,
   ``CoM_ref(k_td) + R_z(ψ)·(nominal offset of that sole) + v·T_swing/2 + g_cp (v_com − v)
-  √(z_com/g)``, weighted over swing progress ≥ ``foothold_window`` and at touchdown;
+  √(z_com/g)``, then kept reachable from the stance sole and off its side (see
+  :meth:`ReferenceGenerator._reachable`; the stance sole of a later swing in the horizon
+  is at its own planned foothold), weighted over swing progress ≥ ``foothold_window`` and
+  at touchdown; the yaw target ψ(k_td) is weighted over the whole swing;
 * swing height reference z_ref_k integrated backwards from z = 0 at touchdown, for the
   optional height feedback of the v_z row.
 """
@@ -34,9 +37,15 @@ from nao_locomotion.mpc.ocp import (
     P_SWING_ZREF,
     P_VEL,
     P_YAW,
+    P_YAW_W,
 )
 
 GRAVITY = 9.81
+#: Reach of a step from the stance sole, in its heading frame (NAO's legs, m, rad).
+MAX_STEP_X = 0.12
+MIN_WIDTH_FRACTION = 0.9
+MAX_EXTRA_WIDTH = 0.08
+MAX_FOOT_YAW = 0.4
 
 
 @dataclass
@@ -120,46 +129,83 @@ class ReferenceGenerator:
         height = max(float(com[2]), 0.05)
         capture = self.capture_gain * (com_velocity[:2] - v_world[0]) * np.sqrt(height / GRAVITY)
         self.footholds = np.full((2, 3), np.nan)
-        for foot in range(2):
-            self._swing_foot(p, schedule, foot, dt, positions[foot], com_path, yaws, v_world,
-                             capture)
+        swings = sorted((start, foot, touchdown) for foot in range(2)
+                        for start, touchdown in _swings(schedule.contact[:, foot]))
+        # Where each sole stands when the other one lands: measured now, then planned.
+        standing = [(positions[f, :2].copy(), float(sole_yaws[f])) for f in range(2)]
+        for start, foot, touchdown in swings:
+            target, yaw_td = self._swing_foot(p, schedule, foot, start, touchdown,
+                                              positions[foot], com_path, yaws, v_world,
+                                              capture, standing[1 - foot])
+            standing[foot] = (target, yaw_td)
         return p
 
-    def _swing_foot(self, p, schedule, foot, dt, position, com_path, yaws, v_world, capture):
+    def _swing_foot(self, p, schedule, foot, start, touchdown, position, com_path, yaws,
+                    v_world, capture, other):
+        """Fill one swing's rows of ``p``; returns its foothold (x, y) and yaw."""
+        dt = schedule.dt
         contact = schedule.contact[:, foot]
         progress = schedule.swing_progress[:, foot]
         vz = schedule.swing_vz[:, foot] * (1 - contact)
         n1 = len(contact)
-        zref = np.zeros(n1)
-        k = 0
-        while k < n1:
-            if contact[k] > 0.5:
-                k += 1
-                continue
-            start = k
-            while k < n1 and contact[k] < 0.5:
-                k += 1
-            touchdown = k if k < n1 else None
-            if touchdown is not None:
-                zref[start:touchdown] = -np.cumsum(vz[start:touchdown][::-1])[::-1] * dt
-                td = touchdown
-            else:
-                zref[start:] = position[2] + np.r_[0.0, np.cumsum(vz[start:-1])] * dt
-                td = n1 - 1
-            rate = np.diff(progress[start:start + 2]).item() if k - start > 1 else 0.0
-            t_swing = dt / rate if rate > 1e-6 else 0.3
-            target = (com_path[td] + _rot_z(yaws[td]) @ self.sole_offsets[foot]
-                      + v_world[td] * t_swing / 2 + capture)
-            window = [j for j in range(start, td) if progress[j] >= self.foothold_window]
-            if touchdown is not None:
-                window.append(touchdown)
-            for j in window:
-                p[j, P_FOOT_W.start + foot] = 1.0
-                p[j, P_FOOT_XY.start + 2 * foot:P_FOOT_XY.start + 2 * foot + 2] = target
-                p[j, P_FOOT_YAW.start + foot] = yaws[td]
-            if np.isnan(self.footholds[foot, 0]):
-                self.footholds[foot] = [target[0], target[1], 0.0]
-        p[:, P_SWING_ZREF.start + foot] = zref
+        zref = p[:, P_SWING_ZREF.start + foot]
+        if touchdown is not None:
+            zref[start:touchdown] = -np.cumsum(vz[start:touchdown][::-1])[::-1] * dt
+            td = touchdown
+        else:
+            zref[start:] = position[2] + np.r_[0.0, np.cumsum(vz[start:-1])] * dt
+            td = n1 - 1
+        end = touchdown if touchdown is not None else n1
+        rate = np.diff(progress[start:start + 2]).item() if end - start > 1 else 0.0
+        t_swing = dt / rate if rate > 1e-6 else 0.3
+        target = (com_path[td] + _rot_z(yaws[td]) @ self.sole_offsets[foot]
+                  + v_world[td] * t_swing / 2 + capture)
+        target, yaw_td = self._reachable(foot, target, float(yaws[td]), other)
+        window = [j for j in range(start, td) if progress[j] >= self.foothold_window]
+        if touchdown is not None:
+            window.append(touchdown)
+        for j in window:
+            p[j, P_FOOT_W.start + foot] = 1.0
+            p[j, P_FOOT_XY.start + 2 * foot:P_FOOT_XY.start + 2 * foot + 2] = target
+        last = touchdown + 1 if touchdown is not None else n1
+        p[start:last, P_YAW_W.start + foot] = 1.0
+        p[start:last, P_FOOT_YAW.start + foot] = yaw_td
+        if np.isnan(self.footholds[foot, 0]):
+            self.footholds[foot] = [target[0], target[1], 0.0]
+        return target, yaw_td
+
+    def _reachable(self, foot, target, yaw, other):
+        """The foothold kept reachable from the other (stance) sole and off its side.
+
+        In that sole's heading frame the swing sole lands at most ``MAX_STEP_X`` ahead
+        or behind, and laterally between ``MIN_WIDTH_FRACTION`` of the nominal stance
+        width and that width plus ``MAX_EXTRA_WIDTH`` on its own side; its yaw within
+        ``MAX_FOOT_YAW`` of the other sole's.
+        """
+        other_xy, other_yaw = other
+        side = 1.0 if foot == 0 else -1.0
+        nominal = float(self.sole_offsets[0, 1] - self.sole_offsets[1, 1])
+        yaw = other_yaw + float(np.clip(_wrap(yaw - other_yaw), -MAX_FOOT_YAW, MAX_FOOT_YAW))
+        mid = 0.5 * (yaw + other_yaw)
+        rel = _rot_z(-mid) @ (target - other_xy)
+        rel[0] = np.clip(rel[0], -MAX_STEP_X, MAX_STEP_X)
+        rel[1] = side * np.clip(side * rel[1], MIN_WIDTH_FRACTION * nominal,
+                                nominal + MAX_EXTRA_WIDTH)
+        return other_xy + _rot_z(mid) @ rel, yaw
+
+
+def _swings(contact: np.ndarray) -> list[tuple[int, int | None]]:
+    """(first swing node, touchdown node or None past the horizon) of each swing."""
+    out, k, n1 = [], 0, len(contact)
+    while k < n1:
+        if contact[k] > 0.5:
+            k += 1
+            continue
+        start = k
+        while k < n1 and contact[k] < 0.5:
+            k += 1
+        out.append((start, k if k < n1 else None))
+    return out
 
 
 def _wrap(angle: float) -> float:
