@@ -62,6 +62,8 @@ centroidal_mpc:
     capture_gain: 1.0
     # centroidal MPC com_reference_slack
     com_reference_slack: 0.03
+    # planned joint speeds stay within this fraction of the URDF limits
+    joint_velocity_fraction: 1.0
     # centroidal MPC qp_max_iter
     qp_max_iter: 50
     # centroidal MPC qp_tol

@@ -40,6 +40,9 @@ class MpcConfig:
     stance_width: float = 0.10  #: nominal distance between the sole centres (m)
     capture_gain: float = 1.0  #: capture-point feedback of the foothold (1 = full)
     com_reference_slack: float = 0.03  #: CoM reference kept within this of the estimate (m)
+    #: planned joint speeds stay within this fraction of the URDF limits (headroom for the
+    #: low level's feedback, which adds to the planned speed)
+    joint_velocity_fraction: float = 1.0
     qp_max_iter: int = 50  #: interior-point iteration cap per QP
     qp_tol: float = 1.0e-6  #: QP residual tolerance
     bound_inf: float = 1.0e4  #: stands for an infinite bound in the QP
@@ -61,7 +64,7 @@ def mpc_schema() -> tuple[Param, ...]:
         "swing_z_gain": (0.0, 100.0), "terminal_factor": (0.0, 1e4),
         "foothold_window": (0.0, 1.0), "stance_width": (0.0, 0.3), "capture_gain": (0.0, 3.0),
         "com_reference_slack": (0.0, 1.0), "qp_max_iter": (1, 1000), "qp_tol": (1e-12, 1e-2),
-        "bound_inf": (1.0, 1e8),
+        "bound_inf": (1.0, 1e8), "joint_velocity_fraction": (0.1, 1.0),
     }
     params = []
     defaults = MpcConfig()

@@ -73,7 +73,8 @@ class CentroidalOcp:
         self.ng = N_VEL_ROWS
         self.q_nominal = np.asarray(q_nominal, dtype=float)
         self.joint_names = tuple(model.names[2:])
-        self.joint_lower, self.joint_upper, self.joint_velocity = joint_limits
+        self.joint_lower, self.joint_upper, velocity = joint_limits
+        self.joint_velocity = np.asarray(velocity) * config.joint_velocity_fraction
         self.mass = self.dyn.mass
         names = self.joint_names
         self._hyp = ((names.index("LHipYawPitch"), names.index("RHipYawPitch"))
