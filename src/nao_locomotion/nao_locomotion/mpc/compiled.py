@@ -43,6 +43,22 @@ def compile_function(function: ca.Function) -> ca.Function:
     return ca.external(name, str(library))
 
 
+def compile_c_source(name: str, source: str) -> pathlib.Path:
+    """A shared object built from C source on first use and cached (by a hash of it)."""
+    key = hashlib.sha256((source + " ".join(CFLAGS)).encode()).hexdigest()[:16]
+    library = CACHE_DIR / f"{name}_{key}.so"
+    if not library.exists():
+        CACHE_DIR.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=CACHE_DIR) as tmp:
+            path = pathlib.Path(tmp) / f"{name}.c"
+            path.write_text(source)
+            target = pathlib.Path(tmp) / library.name
+            subprocess.run(["gcc", *CFLAGS, str(path), "-o", str(target)], check=True,
+                           capture_output=True)
+            shutil.move(str(target), library)
+    return library
+
+
 def compiled_map(function: ca.Function, n: int, compile: bool = True) -> ca.Function:
     """``function`` mapped over n columns, compiled when ``compile`` and gcc is available."""
     if compile and shutil.which("gcc"):

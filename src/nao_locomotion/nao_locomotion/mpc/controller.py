@@ -67,17 +67,14 @@ class CentroidalMPC:
         N = cfg.horizon
         self._lin = BufferedFunction(compiled_map(ocp.f_linearize, N, compile))
         self._lin_terminal = BufferedFunction(ocp.f_linearize_terminal)
-        self._step_map = ocp.f_step.map(N)
-        self._path_map = ocp.f_path.map(N)
-        self._diff_map = ocp.f_diff.map(N)
         self._add_map = ocp.f_add.map(N + 1)
-        self._residual_map = ocp.f_residual.map(N)
-        self._points_map = ocp.dyn.f_points.map(N + 1)
+        self._eval = BufferedFunction(compiled_map(self._evaluation_function(), N, compile))
         qp_class = EliminatedQp if cfg.qp_solver == "eliminated" else StructuredQp
         self.qp = qp_class(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
                            tol=cfg.qp_tol, inf=cfg.bound_inf, mode=cfg.qp_mode)
         self._sole_fun = self._sole_function()
-        self._sole_map = self._sole_fun.map(N + 1)
+        self._geometry = BufferedFunction(compiled_map(self._geometry_function(), N + 1,
+                                                       compile))
         self.references = self._reference_generator(q_nominal)
         self.startup_time = time.perf_counter() - start
         self.reset()
@@ -88,6 +85,22 @@ class CentroidalMPC:
         rot = [kin.frame_placement(s)[0] for s in SOLE_FRAMES]
         pos = [kin.frame_placement(s)[1] for s in SOLE_FRAMES]
         return ca.Function("soles", [kin.q], [ca.horzcat(*rot), ca.horzcat(*pos)])
+
+    def _evaluation_function(self) -> ca.Function:
+        """Per stage: squared residual norm, dynamics gap (tangent) and path rows."""
+        ocp = self.ocp
+        x, xn = ca.SX.sym("x", ocp.nx), ca.SX.sym("xn", ocp.nx)
+        u, p = ca.SX.sym("u", ocp.nu), ca.SX.sym("p", ocp.f_residual.size1_in(2))
+        return ca.Function("evaluate", [x, u, xn, p], [
+            ca.sumsqr(ocp.f_residual(x, u, p)), ocp.f_diff(ocp.f_step(x, u), xn),
+            ocp.f_path(x, u, p)])
+
+    def _geometry_function(self) -> ca.Function:
+        """Per node: CoM, contact corners and sole rotations/origins (world) at q."""
+        q = self.ocp.kin.q
+        com, corners = self.ocp.dyn.f_points(q)
+        rot, pos = self._sole_fun(q)
+        return ca.Function("geometry", [q], [com, corners, rot, pos])
 
     def _reference_generator(self, q_nominal) -> ReferenceGenerator:
         cfg = self.config
@@ -195,11 +208,15 @@ class CentroidalMPC:
         X[0] = x0
         return X, U
 
-    def _bounds(self, schedule, X, U_ref):
+    def _stage_bounds(self, schedule):
+        """(lg, ug, lu, uu) of all stages for the schedule's contact flags, unshifted."""
+        return tuple(np.array(a) for a in zip(*[
+            self.ocp.stage_bounds(schedule.contact[k], schedule.swing_vz[k])
+            for k in range(self.config.horizon)], strict=True))
+
+    def _bounds(self, stage_bounds, X, U_ref):
         ocp, N = self.ocp, self.config.horizon
-        lg, ug, lu, uu = (np.array(a) for a in zip(*[
-            ocp.stage_bounds(schedule.contact[k], schedule.swing_vz[k]) for k in range(N)],
-            strict=True))
+        lg, ug, lu, uu = stage_bounds
         lx_raw, ux_raw = ocp.state_bounds()
         big = self.config.bound_inf
         lx = np.full((N + 1, ocp.ndx), -big)
@@ -239,13 +256,14 @@ class CentroidalMPC:
         params = self.references.update(t, schedule, command, com, x0[0:3] / self.ocp.mass,
                                         yaw_of(quat), (pos.T, sole_yaws))
         X, U = self._warm_start(x0, t, params)
+        stage_bounds = self._stage_bounds(schedule)
         iterations = 0
         timing = dict.fromkeys(("linearize_time", "qp_time", "qp_total_time"), 0.0)
         for _ in range(max(1, sqp_iterations)):
             lin_start = time.perf_counter()
             blocks, _ = self._linearize(X, U, params)
             timing["linearize_time"] += time.perf_counter() - lin_start
-            lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, U)
+            lg, ug, lx, ux, lu, uu = self._bounds(stage_bounds, X, U)
             sol = self.qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug)
             iterations += sol.iterations
             timing["qp_time"] += sol.solve_time
@@ -260,22 +278,27 @@ class CentroidalMPC:
             return self._failure(t, "failed: non-finite plan", start, iterations)
         self._X, self._U, self._t_plan = X, U, t
         self._schedule, self._params = schedule, params
-        result = self._result(t, X, U, params, schedule, "ok", True, iterations, start)
+        result = self._result(t, X, U, params, stage_bounds, "ok", True, iterations, start)
         result.extras.update(timing)
         self._last = result
         del cfg
         return result
 
     def evaluate(self, X, U, params, schedule):
-        """(cost, max constraint violation) of a plan for given stage parameters."""
+        """(cost, max constraint violation) of a plan for given stage parameters.
+
+        ``schedule`` is a ContactSchedule or the stage bounds already derived from one.
+        """
         N = self.config.horizon
-        residuals = np.asarray(self._residual_map(X[:N].T, U.T, params[:N].T))
+        if isinstance(schedule, ContactSchedule):
+            schedule = self._stage_bounds(schedule)
+        residuals, gaps, rows = self._eval(X[:N].T, U.T, X[1:].T, params[:N].T)
         terminal = np.asarray(self.ocp.f_terminal(X[N], params[N]))
-        cost = float(np.sum(residuals**2) + np.sum(terminal**2))
-        gaps = np.abs(np.asarray(self._diff_map(self._step_map(X[:N].T, U.T), X[1:].T)))
-        rows = np.asarray(self._path_map(X[:N].T, U.T, params[:N].T)).T
+        cost = float(np.sum(residuals) + np.sum(terminal**2))
+        rows = rows.reshape(N, -1)
         lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, np.zeros_like(U))
-        viol = [gaps.max(), np.max(rows - ug, initial=0.0), np.max(lg - rows, initial=0.0),
+        viol = [np.abs(gaps).max(), np.max(rows - ug, initial=0.0),
+                np.max(lg - rows, initial=0.0),
                 np.max(U - uu, initial=0.0), np.max(lu - U, initial=0.0),
                 np.max(lx[1:, 12:], initial=0.0), np.max(-ux[1:, 12:], initial=0.0)]
         return cost, float(max(viol))
@@ -283,13 +306,12 @@ class CentroidalMPC:
     def _result(self, t, X, U, params, schedule, status, ok, iterations, start):
         N, nj, nc = self.config.horizon, self.ocp.nj, self.ocp.nc
         cost, violation = self.evaluate(X, U, params, schedule)
+        com, corners, rot, pos = self._geometry(X[:, 6:].T)
+        coms = com.reshape(N + 1, 3).copy()
+        corners = corners.reshape(N + 1, nc, 3)[:N]  # (N, nc, 3)
+        rot = rot.reshape(N + 1, 2, 3, 3)[:N].transpose(3, 0, 1, 2)  # [row, node, sole, col]
+        pos = pos.reshape(N + 1, 2, 3)[:N]  # (N, 2, 3)
         forces = self.ocp.corner_forces(U)
-        com, corners = (np.asarray(a) for a in self._points_map(X[:, 6:].T))
-        coms = com.T
-        corners = corners.reshape(3, N + 1, nc)[:, :N].transpose(1, 2, 0)  # (N, nc, 3)
-        rot, pos = (np.asarray(a) for a in self._sole_map(X[:, 6:].T))
-        rot = rot.reshape(3, N + 1, 2, 3)[:, :N]  # [row, node, sole, col]
-        pos = pos.reshape(3, N + 1, 2)[:, :N].transpose(1, 2, 0)  # (N, 2, 3)
         wrenches = np.zeros((N, 2, 6))
         per_foot = nc // 2
         for f in range(2):

@@ -27,8 +27,17 @@ import time
 
 import numpy as np
 
-from nao_locomotion.mpc.hpipm_ocp import HpipmOcpSolver, Stage
+from nao_locomotion.mpc.hpipm_ocp import HpipmOcpSolver
 from nao_locomotion.mpc.structured_qp import QpSolution
+
+
+def _mv(M, v):
+    """Batched matrix-vector product: (G, m, n) @ (G, n) -> (G, m)."""
+    return (M @ v[:, :, None])[:, :, 0]
+
+
+def _tr(M):
+    return np.swapaxes(M, 1, 2)
 
 
 class EliminatedQp:
@@ -38,146 +47,186 @@ class EliminatedQp:
         horizon / ndx / nu / ng: as for :class:`~nao_locomotion.mpc.structured_qp.StructuredQp`.
         inf: a bound at or beyond ±inf is absent. mode / max_iter / tol: HPIPM settings.
         rank_tol: relative singular value below which an equality row set is rank deficient.
+        lazy_input_rows: add the bounds of eliminated inputs as rows only where violated.
     """
 
     def __init__(self, horizon: int, ndx: int, nu: int, ng: int, *, max_iter=50, tol=1e-6,
-                 inf=1e4, mode="balance", rank_tol=1e-9):
+                 inf=1e4, mode="balance", rank_tol=1e-9, lazy_input_rows=True):
         self.N, self.ndx, self.nu, self.ng = horizon, ndx, nu, ng
         self.nz = horizon * (ndx + nu) + ndx
         self.na = horizon * (ndx + ng)
         self.inf, self.rank_tol = inf, rank_tol
         self.solver = HpipmOcpSolver(horizon, mode=mode, max_iter=max_iter, tol=tol)
         self.last_sizes = (0, 0)  # (variables, general rows) of the last reduced QP
+        self.lazy_input_rows = lazy_input_rows
+        self.resolves = 0  # QPs solved again for violated input bounds
 
     def _finite(self, a):
         a = np.asarray(a, dtype=float)
         return np.where(np.abs(a) >= self.inf, np.copysign(np.inf, a), a)
 
-    def _groups(self, lu, uu, lo, hi):
-        """Stages sharing one pattern of fixed inputs, equality and inequality rows."""
+    @staticmethod
+    def _groups(masks):
+        """Stages sharing one pattern of (fixed inputs, equality rows, …): batches."""
+        keys = np.packbits(np.concatenate(masks, axis=1), axis=1)
+        groups = {}
+        for k, key in enumerate(keys):
+            groups.setdefault(key.tobytes(), []).append(k)
+        for ks in groups.values():
+            yield np.array(ks), [m[ks[0]] for m in masks]
+
+    def _reduce(self, blocks, lu, uu, lg, ug, input_rows):
+        """The reduced QP's stages 0 … N-1 as batches, and the maps back to δu.
+
+        ``input_rows`` (N, nu) marks the inputs whose bounds become rows if eliminated.
+        Returns (data, dims, maps): HPIPM field batches, per-stage sizes, and
+        ``(stages, M, T, t)`` batches with δu = M δx + T v + t.
+        """
+        N = self.N
+        lo, hi = lg - blocks["c"], ug - blocks["c"]  # bounds of C δx + D δu
         fixed = uu <= lu
         eq = (hi - lo <= 0) & np.isfinite(lo)
         ineq = ~eq & (np.isfinite(lo) | np.isfinite(hi))
         bounded = np.isfinite(lu) | np.isfinite(uu)
-        keys = np.concatenate([fixed, eq, ineq, bounded], axis=1)
-        _, inverse = np.unique(keys, axis=0, return_inverse=True)
-        for g in range(inverse.max() + 1):
-            ks = np.flatnonzero(inverse.ravel() == g)
-            yield ks, fixed[ks[0]], eq[ks[0]], ineq[ks[0]], bounded[ks[0]]
+        first = np.zeros((N, 1), bool)
+        first[0] = True  # node 0 is the pinned estimate: a group of its own
+        data, maps = {}, []
+        dims = {d: np.zeros(N + 1, dtype=np.int32) for d in ("nx", "nu", "nbx", "nbu", "ng")}
+        for ks, (fixed_k, eq_k, ineq_k, bounded_k, rows_k, _) in self._groups(
+                (fixed, eq, ineq, bounded, input_rows & bounded, first)):
+            De = blocks["D"][ks][:, eq_k]
+            touched = ~fixed_k & (np.abs(De).max(axis=(0, 1), initial=0.0) > 0)
+            svd = np.linalg.svd(De[:, :, touched], full_matrices=True) if touched.any() else None
+            ranks = (np.sum(svd[1] > self.rank_tol * svd[1][:, :1], axis=1) if svd is not None
+                     else np.zeros(len(ks), int))
+            for rank in np.unique(ranks):
+                sel = ranks == rank
+                part = None if svd is None else tuple(a[sel] for a in svd)
+                self._reduce_group(ks[sel], int(rank), part, blocks, lu, uu, lo, hi, fixed_k,
+                                   eq_k, ineq_k, bounded_k, rows_k, touched, data, dims, maps)
+        return data, dims, maps
 
-    def _reduce(self, blocks, lu, uu, lg, ug):
-        """Reduced stages 0 … N-1 (state bounds not yet set) and their input maps."""
-        N = self.N
-        lo, hi = lg - blocks["c"], ug - blocks["c"]  # bounds of C δx + D δu
-        stages, maps = [None] * N, [None] * N
-        for ks, fixed, eq, ineq, bounded in self._groups(lu, uu, lo, hi):
-            for sub, rank in self._by_rank(ks, blocks["D"], fixed, eq):
-                self._reduce_group(sub, rank, blocks, lu, uu, lo, hi, fixed, eq, ineq, bounded,
-                                   stages, maps)
-        return stages, maps
-
-    def _by_rank(self, ks, D, fixed, eq):
-        """Split stages by the rank of their equality block (full rank is the rule)."""
-        touched = ~fixed & (np.abs(D[ks][:, eq]).max(axis=(0, 1), initial=0.0) > 0)
-        if not eq.any() or not touched.any():
-            yield ks, 0
-            return
-        s = np.linalg.svd(D[ks][:, eq][:, :, touched], compute_uv=False)
-        ranks = np.sum(s > self.rank_tol * s[:, :1], axis=1)
-        for rank in np.unique(ranks):
-            yield ks[ranks == rank], int(rank)
-
-    def _reduce_group(self, ks, rank, blocks, lu, uu, lo, hi, fixed, eq, ineq, bounded,
-                      stages, maps):
+    def _reduce_group(self, ks, rank, svd, blocks, lu, uu, lo, hi, fixed, eq, ineq, bounded,
+                      input_rows, touched, data, dims, maps):
         G, nu, ndx = len(ks), self.nu, self.ndx
-        A, B, b = blocks["A"][ks], blocks["B"][ks], blocks["b"][ks]
-        C, D = blocks["C"][ks], blocks["D"][ks]
-        Q, S, R = blocks["Q"][ks], blocks["S"][ks], blocks["R"][ks]
-        qx, qu = blocks["qx"][ks], blocks["qu"][ks]
+        B, b, C, D = blocks["B"][ks], blocks["b"][ks], blocks["C"][ks], blocks["D"][ks]
+        R, S, qu = blocks["R"][ks], blocks["S"][ks], blocks["qu"][ks]
         lu, uu, lo, hi = lu[ks], uu[ks], lo[ks], hi[ks]
         t = np.where(fixed, lu, 0.0)
         De, Ce = D[:, eq], C[:, eq]
-        de = lo[:, eq] - np.einsum("gij,gj->gi", De, t)
-        touched = ~fixed & (np.abs(De).max(axis=(0, 1), initial=0.0) > 0)
+        de = lo[:, eq] - _mv(De, t)
         J, K = np.flatnonzero(touched), np.flatnonzero(~fixed & ~touched)
         M = np.zeros((G, nu, ndx))
-        ne = int(eq.sum())
-        if len(J):
-            U_, s, Vt = np.linalg.svd(De[:, :, J], full_matrices=True)
-            P = np.swapaxes(Vt[:, :rank], 1, 2) @ (np.swapaxes(U_[:, :, :rank], 1, 2)
-                                                   / s[:, :rank, None])
+        if svd is not None:
+            U_, s, Vt = svd
+            P = _tr(Vt[:, :rank]) @ (_tr(U_[:, :, :rank]) / s[:, :rank, None])
             M[:, J] = -P @ Ce
-            t[:, J] = np.einsum("gij,gj->gi", P, de)
-            V0, left = np.swapaxes(Vt[:, rank:], 1, 2), np.swapaxes(U_[:, :, rank:], 1, 2)
+            t[:, J] = _mv(P, de)
+            V0, left = _tr(Vt[:, rank:]), _tr(U_[:, :, rank:])
         else:
+            ne = de.shape[1]
             V0, left = np.zeros((G, 0, 0)), np.broadcast_to(np.eye(ne), (G, ne, ne))
         nw = V0.shape[2]
         nv = nw + len(K)
         T = np.zeros((G, nu, nv))
         T[:, J, :nw] = V0
         T[:, K, nw + np.arange(len(K))] = 1.0
-        rows_C, rows_D, rows_lo, rows_hi = [], [], [], []
+        rows = []  # (C, D, lower, upper) of the reduced stage's general rows
         if left.shape[1]:  # equalities the inputs cannot meet: rows on the state
-            rhs = np.einsum("gij,gj->gi", left, de)
-            rows_C.append(left @ Ce), rows_D.append(np.zeros((G, left.shape[1], nv)))
-            rows_lo.append(rhs), rows_hi.append(rhs)
+            rhs = _mv(left, de)
+            rows.append((left @ Ce, np.zeros((G, left.shape[1], nv)), rhs, rhs))
         if ineq.any():
-            Dt = np.einsum("gij,gj->gi", D[:, ineq], t)
-            rows_C.append(C[:, ineq] + D[:, ineq] @ M), rows_D.append(D[:, ineq] @ T)
-            rows_lo.append(lo[:, ineq] - Dt), rows_hi.append(hi[:, ineq] - Dt)
-        Jb = J[bounded[J]]
+            Dt = _mv(D[:, ineq], t)
+            rows.append((C[:, ineq] + D[:, ineq] @ M, D[:, ineq] @ T, lo[:, ineq] - Dt,
+                         hi[:, ineq] - Dt))
+        Jb = J[input_rows[J]]
         if len(Jb):  # bounds of eliminated inputs become rows
-            rows_C.append(M[:, Jb]), rows_D.append(T[:, Jb])
-            rows_lo.append(lu[:, Jb] - t[:, Jb]), rows_hi.append(uu[:, Jb] - t[:, Jb])
+            rows.append((M[:, Jb], T[:, Jb], lu[:, Jb] - t[:, Jb], uu[:, Jb] - t[:, Jb]))
+        if not rows:
+            rows.append((np.zeros((G, 0, ndx)), np.zeros((G, 0, nv)), np.zeros((G, 0)),
+                         np.zeros((G, 0))))
+        Cg, Dg, lg, ug = (np.concatenate([r[i] for r in rows], axis=1) for i in range(4))
         RM = R @ M
-        Rt = np.einsum("gij,gj->gi", R, t) + qu
-        Tt, Mt = np.swapaxes(T, 1, 2), np.swapaxes(M, 1, 2)
-        St = np.swapaxes(S, 1, 2)
-        Qr = Q + Mt @ RM + Mt @ S + St @ M
-        qr = qx + np.einsum("gji,gj->gi", M, Rt) + np.einsum("gji,gj->gi", S, t)
-        Rr, Sr, rr = Tt @ R @ T, Tt @ (RM + S), np.einsum("gji,gj->gi", T, Rt)
-        Ar, Br, br = A + B @ M, B @ T, b + np.einsum("gij,gj->gi", B, t)
-        if rows_C:
-            Cg, Dg = np.concatenate(rows_C, axis=1), np.concatenate(rows_D, axis=1)
-            lg_, ug_ = np.concatenate(rows_lo, axis=1), np.concatenate(rows_hi, axis=1)
+        Rt = _mv(R, t) + qu
+        Tt = _tr(T)
+        add = data.setdefault
+        if ks[0] == 0:  # no state at node 0: rows on it alone are met or dropped
+            keep = np.abs(Dg[0]).sum(axis=1) > 0
+            Dg, lg, ug = Dg[:, keep], lg[:, keep], ug[:, keep]
         else:
-            Cg, Dg = np.zeros((G, 0, ndx)), np.zeros((G, 0, nv))
-            lg_ = ug_ = np.zeros((G, 0))
+            Mt = _tr(M)
+            add("Q", []).append((ks, blocks["Q"][ks] + Mt @ RM + Mt @ S + _tr(S) @ M))
+            add("q", []).append((ks, blocks["qx"][ks] + _mv(Mt, Rt) + _mv(_tr(S), t)))
+            add("S", []).append((ks, Tt @ (RM + S)))
+            add("A", []).append((ks, blocks["A"][ks] + B @ M))
+            add("C", []).append((ks, Cg))
+            dims["nx"][ks] = ndx
+        add("R", []).append((ks, Tt @ R @ T))
+        add("r", []).append((ks, _mv(Tt, Rt)))
+        add("B", []).append((ks, B @ T))
+        add("b", []).append((ks, b + _mv(B, t)))
+        add("D", []).append((ks, Dg))
+        add("lg", []).append((ks, lg))
+        add("ug", []).append((ks, ug))
         ob = np.flatnonzero(bounded[K])
-        idxbu = (nw + ob).astype(np.int32)
-        for i, k in enumerate(ks):
-            if k == 0:  # δx_0 = 0: no state; rows on it alone are met or dropped
-                keep = np.abs(Dg[i]).sum(axis=1) > 0
-                stage = Stage(Q=np.zeros((0, 0)), q=np.zeros(0), R=Rr[i], r=rr[i],
-                              A=np.zeros((ndx, 0)), B=Br[i], b=br[i], C=np.zeros((keep.sum(), 0)),
-                              D=Dg[i][keep], lg=lg_[i][keep], ug=ug_[i][keep])
-            else:
-                stage = Stage(Q=Qr[i], q=qr[i], R=Rr[i], S=Sr[i], r=rr[i], A=Ar[i], B=Br[i],
-                              b=br[i], C=Cg[i], D=Dg[i], lg=lg_[i], ug=ug_[i])
-            stage.idxbu, stage.lbu, stage.ubu = idxbu, lu[i, K[ob]], uu[i, K[ob]]
-            stages[k], maps[k] = stage, (M[i], T[i], t[i])
+        add("idxbu", []).append((ks, np.broadcast_to(nw + ob, (G, len(ob)))))
+        add("lbu", []).append((ks, lu[:, K[ob]]))
+        add("ubu", []).append((ks, uu[:, K[ob]]))
+        dims["nu"][ks], dims["nbu"][ks], dims["ng"][ks] = nv, len(ob), Dg.shape[1]
+        maps.append((ks, M, T, t))
 
     def solve_stages(self, blocks, lx, ux, lu, uu, lg, ug) -> QpSolution:
         """Solve from stage blocks (see ``StructuredQp.solve``) and per-stage bounds.
 
         ``lx``/``ux`` (N+1, ndx) bound δx (row 0 must be zero: the pinned estimate),
         ``lu``/``uu`` (N, nu) bound δu, ``lg``/``ug`` (N, ng) the path rows.
+
+        With ``lazy_input_rows`` the bounds of eliminated inputs (joint velocity limits) are
+        first left out; the QP is solved again with the rows of the inputs that violate them.
+        A convex QP's solution that meets the left-out bounds solves the bounded QP too, so
+        the result is exact either way.
         """
         start = time.perf_counter()
-        N = self.N
-        stages, maps = self._reduce(blocks, *(self._finite(a) for a in (lu, uu, lg, ug)))
-        stages.append(Stage(Q=blocks["Q"][N], q=blocks["qx"][N]))
-        for k in range(1, N + 1):
-            lo, hi = self._finite(lx[k]), self._finite(ux[k])
-            idx = np.flatnonzero(np.isfinite(lo) | np.isfinite(hi))
-            stages[k].idxbx, stages[k].lbx, stages[k].ubx = idx.astype(np.int32), lo[idx], hi[idx]
-        self.last_sizes = (sum(s.nx + s.nu for s in stages), sum(len(s.lg) for s in stages))
-        qp_start = time.perf_counter()
-        xs, vs, status, iterations = self.solver.solve(stages)
-        qp_time = time.perf_counter() - qp_start
-        dX = np.zeros((N + 1, self.ndx))
-        dX[1:] = np.array(xs[1:])
-        dU = np.array([M @ dX[k] + T @ vs[k] + t for k, (M, T, t) in enumerate(maps)])
+        lu, uu, lg, ug = (self._finite(a) for a in (lu, uu, lg, ug))
+        rows = np.zeros(lu.shape, bool) if self.lazy_input_rows else np.ones(lu.shape, bool)
+        iterations, qp_time = 0, 0.0
+        for attempt in range(3):
+            dX, dU, status, its, t_qp = self._solve_reduced(blocks, lx, ux, lu, uu, lg, ug, rows)
+            iterations, qp_time = iterations + its, qp_time + t_qp
+            tol = 10 * self.solver.tol
+            violated = ~rows & ((dU < lu - tol) | (dU > uu + tol))
+            if status != 0 or not violated.any():
+                break
+            # Add the violated rows; if that is not enough, all of them.
+            rows = rows | violated if attempt == 0 else np.ones(lu.shape, bool)
+            self.resolves += 1
         success = status == 0 and bool(np.all(np.isfinite(dX)) and np.all(np.isfinite(dU)))
         return QpSolution(dX, dU, success, iterations, f"hpipm status {status}", qp_time,
                           time.perf_counter() - start)
+
+    def _solve_reduced(self, blocks, lx, ux, lu, uu, lg, ug, input_rows):
+        N = self.N
+        data, dims, maps = self._reduce(blocks, lu, uu, lg, ug, input_rows)
+        data["Q"].append((np.array([N]), blocks["Q"][N:]))
+        data["q"].append((np.array([N]), blocks["qx"][N:]))
+        dims["nx"][N] = self.ndx
+        lo, hi = self._finite(lx), self._finite(ux)
+        bounded = np.isfinite(lo) | np.isfinite(hi)
+        bounded[0] = False
+        for ks, (mask,) in self._groups((bounded[1:],)):
+            ks = ks + 1
+            idx = np.flatnonzero(mask)
+            data.setdefault("idxbx", []).append((ks, np.broadcast_to(idx, (len(ks), len(idx)))))
+            data.setdefault("lbx", []).append((ks, lo[ks][:, idx]))
+            data.setdefault("ubx", []).append((ks, hi[ks][:, idx]))
+            dims["nbx"][ks] = len(idx)
+        self.last_sizes = (int(dims["nx"].sum() + dims["nu"].sum()), int(dims["ng"].sum()))
+        qp_start = time.perf_counter()
+        X, V, status, iterations = self.solver.solve(dims, data)
+        qp_time = time.perf_counter() - qp_start
+        dX = X[:, :self.ndx].copy()
+        dX[0] = 0.0
+        dU = np.zeros((N, self.nu))
+        for ks, M, T, t in maps:
+            dU[ks] = _mv(M, dX[ks]) + _mv(T, V[ks, :T.shape[2]]) + t
+        return dX, dU, status, iterations, qp_time

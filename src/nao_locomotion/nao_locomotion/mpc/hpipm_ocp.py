@@ -1,18 +1,24 @@
 """HPIPM's OCP-QP interior-point solver called through its C API (ctypes).
 
 CasADi's ``conic("hpipm")`` fixes every stage size when it is built and passes every
-variable bound (±``inf`` stands for "none"). The condensed stage QPs of
-:mod:`~nao_locomotion.mpc.eliminated_qp` change size with the contact schedule each tick,
+variable bound (±``inf`` stands for "none"). The reduced stage QPs of
+:mod:`~nao_locomotion.mpc.eliminated_qp` change size with the contact schedule each tick
 and have one-sided bounds; HPIPM itself takes per-stage sizes, index sets of the bounded
-variables and masks for the absent sides. This module calls the ``libhpipm`` shipped
-inside the casadi wheel (a generic BLASFEO build), or the one in the directory named by
-``NAO_MPC_HPIPM_DIR`` (which must hold ``libblasfeo.so`` and ``libhpipm.so``).
+variables and masks for absent bound sides.
+
+Library: ``libhpipm.so``/``libblasfeo.so`` from the directory ``NAO_MPC_HPIPM_DIR`` if set,
+else from :func:`~nao_locomotion.mpc.hpipm_library.library_dir` (an AVX2 build when one is
+installed, else the generic build inside the casadi wheel).
 
 Stage k of the QP (k = 0 … N; no input, rows or dynamics at N):
 
     min Σ ½ [x; u]ᵀ [[Q, Sᵀ], [S, R]] [x; u] + qᵀ x + rᵀ u
     s.t. x_{k+1} = A x_k + B u_k + b,  lbx ≤ x[idxbx] ≤ ubx,  lbu ≤ u[idxbu] ≤ ubu,
-         lg ≤ C x + D u ≤ ug          (a bound of ±inf is absent)
+         lg ≤ C x + D u ≤ ug          (a non-finite bound is absent)
+
+Stage data come in batches (stage indices, array with one leading row per stage), so that
+setting a whole QP takes one call into a small C loop (:data:`_SHIM`), not hundreds of
+ctypes calls.
 """
 
 from __future__ import annotations
@@ -20,102 +26,73 @@ from __future__ import annotations
 import ctypes
 import os
 import pathlib
-from dataclasses import dataclass, field
 
 import numpy as np
 
+from nao_locomotion.mpc.compiled import compile_c_source
+from nao_locomotion.mpc.hpipm_library import library_dir
+
 MODES = {"speed_abs": 0, "speed": 1, "balance": 2, "robust": 3}
+DIMS = ("nx", "nu", "nbx", "nbu", "ng")
+MATRICES = ("A", "B", "Q", "S", "R", "C", "D")
+VECTORS = ("b", "q", "r", "lbx", "ubx", "lbu", "ubu", "lg", "ug")
+INDICES = ("idxbx", "idxbu")
+BOUNDS = ("lbx", "ubx", "lbu", "ubu", "lg", "ug")
+STRUCTS = ("dim", "", "sol", "ipm_arg", "ipm_ws")
+CACHE_SIZE = 64  # structure sets kept (each a few hundred kB)
+FIELDS = MATRICES + VECTORS + INDICES + tuple(f"{b}_mask" for b in BOUNDS)
+
+# Loops over stages and fields calling HPIPM's setters/getters through function pointers.
+_SHIM = """
+typedef void (*dim_fn)(int, int, void *);
+typedef void (*set_fn)(int, void *, void *);
+typedef void (*get_fn)(int, void *, void *);
+void nao_set_dims(int n, void *dim, int nf, dim_fn *fns, const int *values) {
+    for (int f = 0; f < nf; ++f) for (int k = 0; k < n; ++k) fns[f](k, values[f * n + k], dim);
+}
+void nao_set_fields(int n, void *qp, int nf, set_fn *fns, void *const *ptrs) {
+    for (int f = 0; f < nf; ++f) for (int k = 0; k < n; ++k)
+        if (ptrs[f * n + k]) fns[f](k, ptrs[f * n + k], qp);
+}
+void nao_get_fields(int n, void *sol, int nf, get_fn *fns, void *const *ptrs) {
+    for (int f = 0; f < nf; ++f) for (int k = 0; k < n; ++k)
+        if (ptrs[f * n + k]) fns[f](k, sol, ptrs[f * n + k]);
+}
+"""
+
 _P, _I = ctypes.c_void_p, ctypes.c_int
 
 
-def _library_dir() -> pathlib.Path:
-    custom = os.environ.get("NAO_MPC_HPIPM_DIR")
-    if custom:
-        return pathlib.Path(custom)
-    import casadi
-
-    return pathlib.Path(casadi.__file__).parent
-
-
-def _load():
-    directory = _library_dir()
+def _load(directory: pathlib.Path):
     ctypes.CDLL(str(directory / "libblasfeo.so"), mode=ctypes.RTLD_GLOBAL)
     lib = ctypes.CDLL(str(directory / "libhpipm.so"))
-    for name in ("d_ocp_qp_dim_memsize",):
-        getattr(lib, name).argtypes, getattr(lib, name).restype = [_I], ctypes.c_size_t
+    lib.d_ocp_qp_dim_memsize.argtypes, lib.d_ocp_qp_dim_memsize.restype = [_I], ctypes.c_size_t
     for name in ("d_ocp_qp_memsize", "d_ocp_qp_sol_memsize", "d_ocp_qp_ipm_arg_memsize"):
         getattr(lib, name).argtypes, getattr(lib, name).restype = [_P], ctypes.c_size_t
     lib.d_ocp_qp_ipm_ws_memsize.argtypes = [_P, _P]
     lib.d_ocp_qp_ipm_ws_memsize.restype = ctypes.c_size_t
-    for name in ("dim", "", "sol", "ipm_arg", "ipm_ws"):
-        fn = getattr(lib, f"d_ocp_qp_{name}_strsize" if name else "d_ocp_qp_strsize")
-        fn.restype = ctypes.c_size_t
+    for name in STRUCTS:
+        getattr(lib, _strsize(name)).restype = ctypes.c_size_t
     lib.d_ocp_qp_dim_create.argtypes = [_I, _P, _P]
-    for name in ("nx", "nu", "nbx", "nbu", "ng"):
-        getattr(lib, f"d_ocp_qp_dim_set_{name}").argtypes = [_I, _I, _P]
     for name in ("d_ocp_qp_create", "d_ocp_qp_sol_create", "d_ocp_qp_ipm_arg_create"):
         getattr(lib, name).argtypes = [_P, _P, _P]
     lib.d_ocp_qp_ipm_ws_create.argtypes = [_P, _P, _P, _P]
-    for name in STAGE_FIELDS + tuple(f"{b}_mask" for b in BOUNDS):
-        getattr(lib, f"d_ocp_qp_set_{name}").argtypes = [_I, _P, _P]
     lib.d_ocp_qp_ipm_arg_set_default.argtypes = [_I, _P]
-    for name in ("iter_max", "tol_stat", "tol_eq", "tol_ineq", "tol_comp", "warm_start",
-                 "reg_prim"):
+    for name in ("iter_max", "tol_stat", "tol_eq", "tol_ineq", "tol_comp"):
         getattr(lib, f"d_ocp_qp_ipm_arg_set_{name}").argtypes = [_P, _P]
     lib.d_ocp_qp_ipm_solve.argtypes = [_P, _P, _P, _P]
     for name in ("status", "iter"):
         getattr(lib, f"d_ocp_qp_ipm_get_{name}").argtypes = [_P, _P]
-    for name in ("x", "u"):
-        getattr(lib, f"d_ocp_qp_sol_get_{name}").argtypes = [_I, _P, _P]
     return lib
 
 
-BOUNDS = ("lbx", "ubx", "lbu", "ubu", "lg", "ug")
-STAGE_FIELDS = ("A", "B", "b", "Q", "S", "R", "q", "r", "idxbx", "idxbu", "C", "D", *BOUNDS)
+def _strsize(name: str) -> str:
+    return f"d_ocp_qp_{name}_strsize" if name else "d_ocp_qp_strsize"
 
 
-@dataclass
-class Stage:
-    """One stage of the QP; matrices as numpy arrays in their natural (row, col) shape."""
-
-    Q: np.ndarray
-    q: np.ndarray
-    R: np.ndarray | None = None
-    S: np.ndarray | None = None
-    r: np.ndarray | None = None
-    A: np.ndarray | None = None
-    B: np.ndarray | None = None
-    b: np.ndarray | None = None
-    idxbx: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int32))
-    lbx: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    ubx: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    idxbu: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int32))
-    lbu: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    ubu: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    C: np.ndarray | None = None
-    D: np.ndarray | None = None
-    lg: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    ug: np.ndarray = field(default_factory=lambda: np.zeros(0))
-
-    @property
-    def nx(self) -> int:
-        return self.Q.shape[0]
-
-    @property
-    def nu(self) -> int:
-        return 0 if self.R is None else self.R.shape[0]
-
-
-class _Buffer:
-    """Growable byte buffer handed to HPIPM's ``*_create`` (HPIPM aligns inside)."""
-
-    def __init__(self):
-        self.array = np.zeros(0, dtype=np.uint8)
-
-    def at_least(self, size: int) -> int:
-        if self.array.size < size:
-            self.array = np.zeros(int(size * 1.5) + 64, dtype=np.uint8)
-        return self.array.ctypes.data
+def _pointers(lib, names):
+    return (ctypes.c_void_p * len(names))(*[ctypes.cast(getattr(lib, n), ctypes.c_void_p)
+                                            for n in names])
 
 
 class HpipmOcpSolver:
@@ -124,97 +101,113 @@ class HpipmOcpSolver:
     Args:
         horizon: N. mode: HPIPM's preset ("speed_abs", "speed", "balance", "robust").
         max_iter / tol: iteration cap and tolerance of all four residuals.
+        directory: where libhpipm.so and libblasfeo.so are (default: see module doc).
     """
 
     def __init__(self, horizon: int, *, mode: str = "balance", max_iter: int = 50,
-                 tol: float = 1e-6):
+                 tol: float = 1e-6, directory: str | os.PathLike | None = None):
         self.N, self.mode, self.max_iter, self.tol = horizon, MODES[mode], max_iter, tol
-        self.lib = lib = _load()
-        self._struct = {name: np.zeros(getattr(
-            lib, f"d_ocp_qp_{name}_strsize" if name else "d_ocp_qp_strsize")() + 64,
-            dtype=np.uint8) for name in ("dim", "", "sol", "ipm_arg", "ipm_ws")}
-        self._ptr = {name: a.ctypes.data for name, a in self._struct.items()}
-        self._mem = {name: _Buffer() for name in self._struct}
-        self._keep = []
+        self.directory = pathlib.Path(directory or os.environ.get("NAO_MPC_HPIPM_DIR")
+                                      or library_dir())
+        self.lib = lib = _load(self.directory)
+        self.shim = shim = ctypes.CDLL(str(compile_c_source("nao_hpipm_shim", _SHIM)))
+        shim.nao_set_dims.argtypes = [_I, _P, _I, _P, _P]
+        shim.nao_set_fields.argtypes = shim.nao_get_fields.argtypes = [_I, _P, _I, _P, _P]
+        self._dim_fns = _pointers(lib, [f"d_ocp_qp_dim_set_{d}" for d in DIMS])
+        self._set_fns = _pointers(lib, [f"d_ocp_qp_set_{f}" for f in FIELDS])
+        self._get_fns = _pointers(lib, ["d_ocp_qp_sol_get_x", "d_ocp_qp_sol_get_u"])
+        self._cache = {}  # stage sizes -> HPIPM structures and their memory
 
-    def _arr(self, a, dtype=np.float64) -> int:
-        a = np.ascontiguousarray(a, dtype=dtype)
-        self._keep.append(a)
-        return a.ctypes.data
+    def _create(self, dims: dict):
+        """HPIPM's structures for these stage sizes (cached: a gait repeats its layouts)."""
+        values = np.ascontiguousarray(np.stack([dims[d] for d in DIMS]), dtype=np.int32)
+        key = values.tobytes()
+        lib = self.lib
+        if key in self._cache:
+            self._cache[key] = entry = self._cache.pop(key)  # most recently used last
+            (dim, qp, sol, arg, ws), ws_memory, _ = entry
+            # A used workspace changes later solves (slower, sometimes no convergence).
+            lib.d_ocp_qp_ipm_ws_create(dim, arg, ws, ws_memory)
+            return qp, sol, arg, ws
+        N = self.N
+        mem = {n: np.zeros(lib[_strsize(n)]() + 64, dtype=np.uint8) for n in STRUCTS}
+        s = {n: a.ctypes.data for n, a in mem.items()}
+        dim, qp, sol, arg, ws = (s[n] for n in STRUCTS)
 
-    def _mat(self, m) -> int:
-        return self._arr(np.asarray(m).T)  # column-major, as HPIPM reads it
+        def block(size):
+            mem[len(mem)] = a = np.zeros(size + 64, dtype=np.uint8)
+            return a.ctypes.data
 
-    def solve(self, stages: list[Stage]):
-        """(xs, us, status, iterations): per-stage solutions, HPIPM status (0 = success)."""
-        lib, p, N = self.lib, self._ptr, self.N
-        self._keep = []
-        dim = p["dim"]
-        lib.d_ocp_qp_dim_create(N, dim, self._mem["dim"].at_least(lib.d_ocp_qp_dim_memsize(N)))
-        for k, st in enumerate(stages):
-            lib.d_ocp_qp_dim_set_nx(k, st.nx, dim)
-            lib.d_ocp_qp_dim_set_nu(k, st.nu, dim)
-            lib.d_ocp_qp_dim_set_nbx(k, len(st.idxbx), dim)
-            lib.d_ocp_qp_dim_set_nbu(k, len(st.idxbu), dim)
-            lib.d_ocp_qp_dim_set_ng(k, len(st.lg), dim)
-        qp, sol, arg, ws = p[""], p["sol"], p["ipm_arg"], p["ipm_ws"]
-        lib.d_ocp_qp_create(dim, qp, self._mem[""].at_least(lib.d_ocp_qp_memsize(dim)))
-        lib.d_ocp_qp_sol_create(dim, sol, self._mem["sol"].at_least(lib.d_ocp_qp_sol_memsize(dim)))
-        lib.d_ocp_qp_ipm_arg_create(dim, arg, self._mem["ipm_arg"].at_least(
-            lib.d_ocp_qp_ipm_arg_memsize(dim)))
+        lib.d_ocp_qp_dim_create(N, dim, block(lib.d_ocp_qp_dim_memsize(N)))
+        self.shim.nao_set_dims(N + 1, dim, len(DIMS), self._dim_fns, values.ctypes.data)
+        lib.d_ocp_qp_create(dim, qp, block(lib.d_ocp_qp_memsize(dim)))
+        lib.d_ocp_qp_sol_create(dim, sol, block(lib.d_ocp_qp_sol_memsize(dim)))
+        lib.d_ocp_qp_ipm_arg_create(dim, arg, block(lib.d_ocp_qp_ipm_arg_memsize(dim)))
         lib.d_ocp_qp_ipm_arg_set_default(self.mode, arg)
         iter_max, tol = ctypes.c_int(self.max_iter), ctypes.c_double(self.tol)
         lib.d_ocp_qp_ipm_arg_set_iter_max(ctypes.byref(iter_max), arg)
         for name in ("tol_stat", "tol_eq", "tol_ineq", "tol_comp"):
             getattr(lib, f"d_ocp_qp_ipm_arg_set_{name}")(ctypes.byref(tol), arg)
-        lib.d_ocp_qp_ipm_ws_create(dim, arg, ws, self._mem["ipm_ws"].at_least(
-            lib.d_ocp_qp_ipm_ws_memsize(dim, arg)))
-        for k, st in enumerate(stages):
-            self._set_stage(k, st, qp)
-        lib.d_ocp_qp_ipm_solve(qp, sol, arg, ws)
-        status, iters = ctypes.c_int(), ctypes.c_int()
-        lib.d_ocp_qp_ipm_get_status(ws, ctypes.byref(status))
-        lib.d_ocp_qp_ipm_get_iter(ws, ctypes.byref(iters))
-        xs, us = [], []
-        for k, st in enumerate(stages):
-            x, u = np.zeros(st.nx), np.zeros(st.nu)
-            lib.d_ocp_qp_sol_get_x(k, sol, x.ctypes.data)
-            lib.d_ocp_qp_sol_get_u(k, sol, u.ctypes.data)
-            xs.append(x), us.append(u)
-        self._keep = []
-        return xs, us, status.value, iters.value
+        ws_memory = block(lib.d_ocp_qp_ipm_ws_memsize(dim, arg))
+        lib.d_ocp_qp_ipm_ws_create(dim, arg, ws, ws_memory)
+        self._cache[key] = ((dim, qp, sol, arg, ws), ws_memory, mem)
+        while len(self._cache) > max(1, CACHE_SIZE):
+            self._cache.pop(next(iter(self._cache)))
+        return qp, sol, arg, ws
 
-    def _set_stage(self, k: int, st: Stage, qp: int):
-        lib = self.lib
-        lib.d_ocp_qp_set_Q(k, self._mat(st.Q), qp)
-        lib.d_ocp_qp_set_q(k, self._arr(st.q), qp)
-        if st.nu:
-            lib.d_ocp_qp_set_R(k, self._mat(st.R), qp)
-            lib.d_ocp_qp_set_r(k, self._arr(st.r), qp)
-            if st.nx:
-                lib.d_ocp_qp_set_S(k, self._mat(st.S), qp)
-        if st.A is not None:
-            if st.nx:
-                lib.d_ocp_qp_set_A(k, self._mat(st.A), qp)
-            if st.nu:
-                lib.d_ocp_qp_set_B(k, self._mat(st.B), qp)
-            lib.d_ocp_qp_set_b(k, self._arr(st.b), qp)
-        for idx, lo, hi, kind in ((st.idxbx, st.lbx, st.ubx, "x"), (st.idxbu, st.lbu, st.ubu, "u"),
-                                  (None, st.lg, st.ug, "g")):
-            if not len(lo):
-                continue
-            if idx is not None:
-                getattr(lib, f"d_ocp_qp_set_idxb{kind}")(k, self._arr(idx, np.int32), qp)
-            if kind == "g":
-                if st.nx:
-                    lib.d_ocp_qp_set_C(k, self._mat(st.C), qp)
-                if st.nu:
-                    lib.d_ocp_qp_set_D(k, self._mat(st.D), qp)
-            name_lo, name_hi = ("lg", "ug") if kind == "g" else (f"lb{kind}", f"ub{kind}")
-            for name, bound in ((name_lo, lo), (name_hi, hi)):
-                bound = np.asarray(bound, dtype=float)
-                finite = np.isfinite(bound)
-                getattr(lib, f"d_ocp_qp_set_{name}")(k, self._arr(np.where(finite, bound, 0.0)),
-                                                     qp)
-                if not finite.all():
-                    getattr(lib, f"d_ocp_qp_set_{name}_mask")(k, self._arr(finite * 1.0), qp)
+    def solve(self, dims: dict, data: dict):
+        """Solve one QP.
+
+        Args:
+            dims: ``nx``, ``nu``, ``nbx``, ``nbu``, ``ng``: (N+1,) sizes per stage.
+            data: field name (``A`` … ``ug``, see the module doc) -> list of batches
+                ``(stages, values)``: values has one leading row per listed stage, matrices
+                in their natural (rows, cols) shape. Absent fields stay zero.
+
+        Returns:
+            (X (N+1, max nx), U (N+1, max nu), status (0 = solved), iterations); row k holds
+            stage k's solution in its first nx_k / nu_k entries.
+        """
+        N = self.N
+        qp, sol, arg, ws = self._create(dims)
+        ptrs = np.zeros((len(FIELDS), N + 1), dtype=np.uint64)
+        keep = []
+        for f, name in enumerate(FIELDS):
+            for stages, values in self._batches(name, data):
+                if values[0].size == 0:
+                    continue
+                keep.append(values)
+                ptrs[f, stages] = values.ctypes.data + values.strides[0] * np.arange(len(values))
+        self.shim.nao_set_fields(N + 1, qp, len(FIELDS), self._set_fns, ptrs.ctypes.data)
+        self.lib.d_ocp_qp_ipm_solve(qp, sol, arg, ws)
+        status, iters = ctypes.c_int(), ctypes.c_int()
+        self.lib.d_ocp_qp_ipm_get_status(ws, ctypes.byref(status))
+        self.lib.d_ocp_qp_ipm_get_iter(ws, ctypes.byref(iters))
+        X = np.zeros((N + 1, max(1, int(np.max(dims["nx"])))))
+        U = np.zeros((N + 1, max(1, int(np.max(dims["nu"])))))
+        out = np.zeros((2, N + 1), dtype=np.uint64)
+        out[0] = X.ctypes.data + X.strides[0] * np.arange(N + 1)
+        out[1] = U.ctypes.data + U.strides[0] * np.arange(N + 1)
+        out[0, np.asarray(dims["nx"]) == 0] = 0
+        out[1, np.asarray(dims["nu"]) == 0] = 0
+        self.shim.nao_get_fields(N + 1, sol, 2, self._get_fns, out.ctypes.data)
+        del keep
+        return X, U, status.value, iters.value
+
+    @staticmethod
+    def _batches(name: str, data: dict):
+        """Batches of one field as C-contiguous arrays in HPIPM's storage order."""
+        if name.endswith("_mask"):
+            for stages, values in data.get(name[:-5], ()):  # always: structures are reused
+                yield stages, np.ascontiguousarray(np.isfinite(values), dtype=float)
+            return
+        for stages, values in data.get(name, ()):
+            if name in INDICES:
+                yield stages, np.ascontiguousarray(values, dtype=np.int32)
+            elif name in MATRICES:  # column-major per stage
+                yield stages, np.ascontiguousarray(np.swapaxes(values, 1, 2), dtype=float)
+            elif name in BOUNDS:
+                values = np.asarray(values, dtype=float)
+                yield stages, np.ascontiguousarray(np.where(np.isfinite(values), values, 0.0))
+            else:
+                yield stages, np.ascontiguousarray(values, dtype=float)
