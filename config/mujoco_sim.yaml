@@ -28,6 +28,7 @@ mujoco_sim:
     real_time_factor: 1.0  # realtime pacing: sim seconds per wall second
     control_period: 0.02  # control tick period (lockstep waits at each tick) [s]
     publish_rate: 500.0  # rate of /clock, /joint_states, /imu, foot wrenches and ground truth (sim time) [Hz]
+    lockstep_start_wait: 60.0  # lockstep: wall time sim time stays at 0 waiting for a controller to appear (0: run at the real-time pace until one does) [s]
     lockstep_timeout: 1.0  # lockstep: wall time to wait for a plan before advancing anyway [s]
     stats_period: 5.0  # wall period of the real-time-factor log [s]
     video_path: ""  # render the run to this MP4/GIF file (empty: off)

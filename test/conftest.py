@@ -65,13 +65,23 @@ class NodeProcess:
         return self.proc.returncode
 
     def output(self) -> str:
-        self._log.flush()
+        if not self._log.closed:
+            self._log.flush()
         return self.log_path.read_text(errors="replace")
 
 
+@pytest.hookimpl(wrapper=True, tryfirst=True)
+def pytest_runtest_makereport(item, call):
+    report = yield
+    setattr(item, f"report_{report.when}", report)
+    return report
+
+
 @pytest.fixture
-def start_node(tmp_path):
-    """Factory fixture: ``start_node(package, executable, *ros_args)``; stopped at teardown."""
+def start_node(tmp_path, request):
+    """Factory fixture: ``start_node(package, executable, *ros_args)``; stopped at teardown.
+
+    When the test failed, the tail of every node's log is printed (shown by pytest)."""
     started: list[NodeProcess] = []
 
     def start(package: str, name: str, *args: str, env: dict[str, str] | None = None
@@ -83,6 +93,11 @@ def start_node(tmp_path):
     yield start
     for node in reversed(started):
         node.stop()
+    report = getattr(request.node, "report_call", None)
+    if report is not None and report.failed:
+        for node in started:
+            tail = node.output().splitlines()[-40:]
+            print(f"----- {node.name} (exit {node.proc.returncode}) -----", *tail, sep="\n")
 
 
 def wait_for(predicate, timeout: float, period: float = 0.05) -> bool:

@@ -64,6 +64,8 @@ class StackObserver:
         self.sole_force: dict[str, list[tuple[float, float]]] = {"l": [], "r": []}
         self.fallen = False
         self.profile = profile
+        #: sim time (s) of the first MPC answer; profiles run on time since then
+        self.control_start: float | None = None
         n = self.node
         n.create_subscription(Clock, "/clock", self._on_clock, qos.CLOCK)
         n.create_subscription(Odometry, "/sim/ground_truth/odom", self._on_odom, DEEP)
@@ -86,7 +88,9 @@ class StackObserver:
             self.sim_time = t
         if self.profile is not None and t - self._last_cmd_time >= 0.05:
             self._last_cmd_time = t
-            self.publish_command(*self.profile(t))
+            start = self.control_start
+            self.publish_command(*(self.profile(t - start) if start is not None
+                                   else (0.0, 0.0, 0.0)))
 
     def publish_command(self, vx: float, vy: float, wz: float) -> None:
         msg = Twist()
@@ -124,10 +128,18 @@ class StackObserver:
 
     def _on_diag(self, msg: DiagnosticArray) -> None:
         status = msg.status[0]
+        if self.control_start is None and any(kv.key == "solve_time_ms" for kv in status.values):
+            self.control_start = stamp_to_seconds(msg.header.stamp)
         with self.lock:
             self.diagnostics.append((stamp_to_seconds(msg.header.stamp),
                                      {"message": status.message,
                                       **{kv.key: kv.value for kv in status.values}}))
+
+    def wait_control(self, wall_timeout: float) -> float:
+        """Wait for the MPC's first answer; its sim time (s)."""
+        if not wait_for(lambda: self.control_start is not None, wall_timeout, period=0.1):
+            raise AssertionError("the MPC never answered a tick")
+        return self.control_start
 
     def latest_odom_time(self) -> float:
         with self.lock:

@@ -22,9 +22,12 @@ WALL_PER_SIM_SECOND = 25.0
 STARTUP = 120.0
 
 
-def _run_until(observer: StackObserver, t: float) -> None:
-    assert observer.wait_sim_time(t, STARTUP + WALL_PER_SIM_SECOND * t), \
+def _run_until(observer: StackObserver, t: float) -> float:
+    """Run until ``t`` s of sim time after the MPC took control; the absolute sim time."""
+    t0 = observer.wait_control(STARTUP)
+    assert observer.wait_sim_time(t0 + t, WALL_PER_SIM_SECOND * (t + 1.0)), \
         f"sim time stuck at {observer.sim_time:.2f} s"
+    return t0 + t
 
 
 def _mpc_ticks(observer: StackObserver) -> int:
@@ -49,15 +52,15 @@ def observer_factory():
 def test_steps_in_place_without_falling(start_node, observer_factory):
     observer = observer_factory()
     start_stack(start_node, {"gait_scheduler": {"step_in_place": "true"}})
-    _run_until(observer, 1.0)
-    start = observer.position_at(1.0)
-    _run_until(observer, 5.0)
-    end = observer.position_at(5.0)
+    t1 = _run_until(observer, 1.0)
+    start = observer.position_at(t1)
+    t5 = _run_until(observer, 5.0)
+    end = observer.position_at(t5)
     assert not observer.fallen
-    assert _mpc_ticks(observer) >= 100
+    assert _mpc_ticks(observer) >= 5.0 / 0.02 * 0.95
     # Each sole really left the floor (FSRs read nothing) for several swings of 0.3 s.
-    assert observer.unloaded_time("l", 1.0, 5.0) > 0.5
-    assert observer.unloaded_time("r", 1.0, 5.0) > 0.5
+    assert observer.unloaded_time("l", t1, t5) > 0.5
+    assert observer.unloaded_time("r", t1, t5) > 0.5
     assert np.linalg.norm((end - start)[:2]) < 0.05
     assert abs(end[2] - start[2]) < 0.02
 
@@ -66,9 +69,9 @@ def test_walks_forward_at_least_60_percent_of_the_command(start_node, observer_f
     speed, t_start, t_end = 0.2, 1.0, 6.0
     observer = observer_factory(lambda t: (speed if t >= t_start else 0.0, 0.0, 0.0))
     start_stack(start_node)
-    _run_until(observer, t_end)
+    end = _run_until(observer, t_end)
     assert not observer.fallen
-    distance = observer.position_at(t_end)[0] - observer.position_at(t_start)[0]
+    distance = observer.position_at(end)[0] - observer.position_at(end - t_end + t_start)[0]
     assert distance >= 0.6 * speed * (t_end - t_start), f"walked {distance:.3f} m"
 
 
@@ -87,16 +90,16 @@ def test_over_speed_is_clamped_then_stops_and_starts_again(start_node, observer_
 
     observer = observer_factory(profile)
     nodes = start_stack(start_node)
-    _run_until(observer, 8.0)
+    t0 = _run_until(observer, 8.0) - 8.0
     assert not observer.fallen
     assert all(n.alive() for n in nodes.values())
     with observer.lock:
         filtered = np.array(observer.filtered)
     assert filtered[:, 1].max() <= 0.3 + 1e-9
     assert np.all(np.isfinite(filtered[:, 1]))
-    stopped = observer.position_at(5.5)[0]
-    assert abs(observer.position_at(6.0)[0] - stopped) < 0.02
-    assert observer.position_at(8.0)[0] - observer.position_at(6.0)[0] > 0.05
+    stopped = observer.position_at(t0 + 5.5)[0]
+    assert abs(observer.position_at(t0 + 6.0)[0] - stopped) < 0.02
+    assert observer.position_at(t0 + 8.0)[0] - observer.position_at(t0 + 6.0)[0] > 0.05
     assert "refused" in nodes["gait_scheduler"].output()
 
 
@@ -104,14 +107,13 @@ def test_killed_mpc_leaves_the_robot_standing_and_a_restart_takes_over(
         start_node, observer_factory):
     observer = observer_factory()
     nodes = start_stack(start_node)
-    _run_until(observer, 1.5)
+    killed_at = _run_until(observer, 1.5)
     nodes["centroidal_mpc"].stop(signal.SIGKILL)
-    killed_at = observer.sim_time
-    _run_until(observer, killed_at + 2.0)
+    assert observer.wait_sim_time(killed_at + 2.0, WALL_PER_SIM_SECOND * 3.0)
     assert not observer.fallen
     assert "watchdog" in nodes["mujoco_sim"].output()
     ticks_before = _mpc_ticks(observer)
     start_node("nao_mpc_ros", "centroidal_mpc", *node_args("centroidal_mpc"))
     assert wait_for(lambda: _mpc_ticks(observer) > ticks_before + 50, STARTUP + 60.0)
-    _run_until(observer, observer.sim_time + 1.0)
+    assert observer.wait_sim_time(observer.sim_time + 1.0, WALL_PER_SIM_SECOND * 2.0)
     assert not observer.fallen

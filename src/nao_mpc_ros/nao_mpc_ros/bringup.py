@@ -62,6 +62,7 @@ def executable_path(package: str, name: str) -> str:
 
 def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
               extra: list[str]) -> ProcessSpec:
+    """Command line of one node: its YAML, sim time, the simulator's pacing."""
     args = ["--ros-args"]
     yaml_file = configs / f"{name}.yaml"
     if yaml_file.exists():
@@ -135,7 +136,10 @@ def main(argv: list[str] | None = None) -> int:
     configs = args.config_dir or config_dir()
     profile_name = "demo" if args.demo else args.profile
     nodes = SIM_ONLY if args.sim_only else STACK
-    specs = [node_spec(pkg, name, configs, args.lockstep, []) for pkg, name in nodes]
+    # With no controller coming, a lockstep simulator must not wait for one.
+    sim_extra = ["-p", "lockstep_start_wait:=0.0"] if args.sim_only else []
+    specs = [node_spec(pkg, name, configs, args.lockstep, sim_extra if name == "mujoco_sim"
+                       else []) for pkg, name in nodes]
     bag_dir = None
     if not args.no_record:
         stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%SZ")

@@ -92,6 +92,7 @@ class MujocoSimNode(Node):
         self.latest_plan_ns = -1
         self.fallen: bool | None = None
         self.wait_start = time.monotonic()
+        self._started = self.wait_start
         self._stats = (time.monotonic(), self.sim.step_count, 0)
         self.overruns = 0
         self._anchor = (time.monotonic(), self.sim.step_count)
@@ -145,7 +146,14 @@ class MujocoSimNode(Node):
         start = time.monotonic()
         # Lockstep only while a controller publishes plans; without one the world runs at
         # the real-time pace, so subscribers and a starting controller are not flooded.
-        if self.lockstep and self.count_publishers(PLAN_TOPIC) > 0:
+        # At start it waits for the controller, so a lockstep run does not depend on how
+        # long the controller took to start.
+        controlled = self.count_publishers(PLAN_TOPIC) > 0
+        if (self.lockstep and not controlled and self.latest_plan_ns < 0
+                and start - self._started < self.params["lockstep_start_wait"]):
+            self._anchor = (start, self.sim.step_count)
+            return
+        if self.lockstep and controlled:
             while time.monotonic() - start < SLICE and not self._blocked():
                 self._run_period()
             self._anchor = (time.monotonic(), self.sim.step_count)

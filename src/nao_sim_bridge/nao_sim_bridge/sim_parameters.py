@@ -61,6 +61,9 @@ SCHEMA: tuple[Param, ...] = (
           0.001, 1.0),
     Param("publish_rate", 500.0, "Hz", "rate of /clock, /joint_states, /imu, foot wrenches "
           "and ground truth (sim time)", 1.0, 1000.0),
+    Param("lockstep_start_wait", 60.0, "s",
+          "lockstep: wall time sim time stays at 0 waiting for a controller to appear "
+          "(0: run at the real-time pace until one does)", 0.0, 3600.0),
     Param("lockstep_timeout", 1.0, "s", "lockstep: wall time to wait for a plan before "
           "advancing anyway", 0.01, 60.0),
     Param("stats_period", 5.0, "s", "wall period of the real-time-factor log", 0.5, 3600.0),
