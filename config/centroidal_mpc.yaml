@@ -16,6 +16,8 @@ centroidal_mpc:
     input_wait: 0.05
     # estimated torso tilt beyond which the robot is taken as fallen [rad]
     fall_tilt: 0.8
+    # plan from the state predicted over the expected solve time (real-time runs; off in lockstep, where the simulator waits for the plan)
+    compensate_latency: false
     # centroidal MPC horizon
     horizon: 25
     # centroidal MPC dt [s]

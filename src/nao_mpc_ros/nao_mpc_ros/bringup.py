@@ -71,6 +71,8 @@ def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
         args += ["-p", f"pacing:={'lockstep' if lockstep else 'realtime'}"]
     else:
         args += ["-p", "use_sim_time:=true"]
+    if name == "centroidal_mpc" and not lockstep:
+        args += ["-p", "compensate_latency:=true"]
     return ProcessSpec(name, [executable_path(package, name), *args, *extra])
 
 

@@ -29,6 +29,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
@@ -68,9 +69,15 @@ NODE_SCHEMA: tuple[Param, ...] = (
           0.0, 5.0),
     Param("fall_tilt", 0.8, "rad",
           "estimated torso tilt beyond which the robot is taken as fallen", 0.1, 3.2),
+    Param("compensate_latency", False, "",
+          "plan from the state predicted over the expected solve time (real-time runs; "
+          "off in lockstep, where the simulator waits for the plan)"),
     *mpc_schema(),
 )
-_NODE_ONLY = {p.name for p in NODE_SCHEMA[:7]}
+_NODE_ONLY = {p.name for p in NODE_SCHEMA[:8]}
+#: Latest-only inputs: a tick always uses the newest estimate, never a queued old one.
+LATEST = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                    history=HistoryPolicy.KEEP_LAST)
 
 
 def _tilt(quat_xyzw: np.ndarray) -> float:
@@ -96,6 +103,7 @@ class CentroidalMpcNode(Node):
         self._pending: tuple[float, float] | None = None  # (tick time, wall time seen)
         self._next_tick = -np.inf
         self._fallen = False
+        self._expected_solve = 0.0  # running mean of the tick's wall time (s)
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0}
         self.pub_plan = self.create_publisher(JointTrajectory, "/mpc/joint_trajectory",
                                               qos.COMMAND)
@@ -104,10 +112,10 @@ class CentroidalMpcNode(Node):
         self.pub_path = self.create_publisher(Path, "/mpc/predicted_com", qos.COMMAND)
         self.pub_markers = self.create_publisher(MarkerArray, "/mpc/markers", qos.COMMAND)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/mpc/diagnostics", qos.COMMAND)
-        self.create_subscription(Odometry, "/state_estimate/odom", self._on_estimate, qos.SENSOR)
-        self.create_subscription(JointState, "/joint_states", self._on_joints, qos.SENSOR)
+        self.create_subscription(Odometry, "/state_estimate/odom", self._on_estimate, LATEST)
+        self.create_subscription(JointState, "/joint_states", self._on_joints, LATEST)
         self.create_subscription(JointTrajectory, "/gait/contact_schedule", self._on_schedule,
-                                 qos.COMMAND)
+                                 LATEST)
         self.create_subscription(TwistStamped, "/gait/cmd_vel_filtered", self._on_command,
                                  qos.COMMAND)
         self.create_timer(0.005, self._flush_pending)
@@ -207,7 +215,14 @@ class CentroidalMpcNode(Node):
         vx, vy, wz, stamp = self._command
         command = (vx, vy, wz) if t - stamp <= p["command_timeout"] else (0.0, 0.0, 0.0)
         q, v = mpc_observation(self.robot, pos, quat, lin, ang, self._joints[1], self._joints[2])
+        if p["compensate_latency"] and self._expected_solve > 0.0:
+            # The plan takes effect a solve time after the measurement: start it there.
+            ahead = self._expected_solve
+            q = pin.integrate(self.robot.model, q, v * ahead)
+            t += ahead
+            schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
         result = self.mpc.step(Observation(q, v), t, schedule, command)
+        self._expected_solve += 0.2 * (time.monotonic() - seen - self._expected_solve)
         self._publish(result, seen)
 
     # ---- outputs ---------------------------------------------------------------------
