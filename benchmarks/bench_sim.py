@@ -6,8 +6,9 @@ Figures (one JSON line):
 * ``core_hold_rtf``: :class:`Simulator` standing on hold (low level every step);
 * ``core_torque_rtf``: torque mode tracking a 12-node plan renewed every 20 ms, with an
   observation every 2 ms (what the node computes);
-* ``node_rtf``: the ``mujoco_sim`` process free-running in lockstep pacing with every
-  sensor topic published at 500 Hz and a raw subscriber of each, measured from /clock;
+* ``node_rtf``: the ``mujoco_sim`` process free-running (real-time pacing at a factor of
+  100, which it cannot reach) with every sensor topic published at 500 Hz and a raw
+  subscriber of each, measured from /clock;
 * per-step wall time median / p95 (µs) of the core in torque mode, and the ratios of
   each RTF to the bare-MuJoCo baseline.
 """
@@ -81,7 +82,8 @@ def node_rtf(window: float = 4.0) -> float:
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE")})
     exe = WORKSPACE / "install/nao_sim_bridge/lib/nao_sim_bridge/mujoco_sim"
     proc = subprocess.Popen([str(exe), "--ros-args", "--params-file",
-                             str(WORKSPACE / "config/mujoco_sim.yaml"), "-p", "pacing:=lockstep"],
+                             str(WORKSPACE / "config/mujoco_sim.yaml"), "-p", "pacing:=realtime",
+                             "-p", "real_time_factor:=100.0"],
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                             start_new_session=True)
     rclpy.init()

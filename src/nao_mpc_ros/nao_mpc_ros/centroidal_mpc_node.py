@@ -215,6 +215,7 @@ class CentroidalMpcNode(Node):
         vx, vy, wz, stamp = self._command
         command = (vx, vy, wz) if t - stamp <= p["command_timeout"] else (0.0, 0.0, 0.0)
         q, v = mpc_observation(self.robot, pos, quat, lin, ang, self._joints[1], self._joints[2])
+        measured = t
         if p["compensate_latency"] and self._expected_solve > 0.0:
             # The plan takes effect a solve time after the measurement: start it there.
             ahead = self._expected_solve
@@ -223,10 +224,12 @@ class CentroidalMpcNode(Node):
             schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
         result = self.mpc.step(Observation(q, v), t, schedule, command)
         self._expected_solve += 0.2 * (time.monotonic() - seen - self._expected_solve)
-        self._publish(result, seen)
+        self._publish(result, seen, measured)
 
     # ---- outputs ---------------------------------------------------------------------
-    def _publish(self, result, seen: float) -> None:
+    def _publish(self, result, seen: float, measured: float) -> None:
+        """Publish a plan; ``seen`` = wall time its estimate arrived, ``measured`` = the
+        estimate's stamp (s, clock in use)."""
         stamp = seconds_to_stamp(result.t0)
         names, positions, velocities = result.motor_trajectory()
         self.pub_plan.publish(mpc_messages.joint_trajectory(
@@ -246,7 +249,8 @@ class CentroidalMpcNode(Node):
                 "solve_time_ms": f"{1e3 * result.solve_time:.2f}",
                 "qp_iterations": result.qp_iterations, "cost": f"{result.cost:.6g}",
                 "constraint_violation": f"{result.constraint_violation:.3g}",
-                "latency_ms": f"{1e3 * latency:.2f}", **self.stats}))
+                "latency_ms": f"{1e3 * latency:.2f}", "state_time": f"{measured:.6f}",
+                **self.stats}))
         self.pub_path.publish(mpc_messages.predicted_path(stamp, result.com))
         data = self.mpc.data
         pin.framesForwardKinematics(self.mpc.model, data, result.q[0])
