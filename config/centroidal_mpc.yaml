@@ -72,3 +72,7 @@ centroidal_mpc:
     qp_tol: 1e-06
     # centroidal MPC bound_inf
     bound_inf: 10000.0
+    # centroidal MPC qp_solver
+    qp_solver: eliminated
+    # centroidal MPC qp_mode
+    qp_mode: balance

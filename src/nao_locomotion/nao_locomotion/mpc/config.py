@@ -46,11 +46,11 @@ class MpcConfig:
     qp_max_iter: int = 50  #: interior-point iteration cap per QP
     qp_tol: float = 1.0e-6  #: QP residual tolerance
     bound_inf: float = 1.0e4  #: stands for an infinite bound in the QP
-    #: QP of each Gauss-Newton step: "structured" = the full OCP QP through CasADi's HPIPM;
-    #: "eliminated" = stage equality rows eliminated, HPIPM's C API (same solution)
-    qp_solver: str = "structured"
+    #: QP of each Gauss-Newton step: "eliminated" = stage equality rows eliminated, HPIPM's
+    #: C API (same solution, ~3x faster); "structured" = the full OCP QP via CasADi's HPIPM
+    qp_solver: str = "eliminated"
     #: HPIPM preset ("speed_abs", "speed", "balance", "robust")
-    qp_mode: str = "robust"
+    qp_mode: str = "balance"
 
 
 CHOICES = {"qp_solver": ("structured", "eliminated"),

@@ -80,7 +80,8 @@ def main(argv=None) -> int:
     if args == ["install"]:
         print(install())
         return 0
-    print(f"HPIPM in use: {library_dir()} (usage: python -m {__name__} install)")
+    print(f"HPIPM in use: {library_dir()} (install the AVX2 build: "
+          "python -m nao_locomotion.mpc.hpipm_library install)")
     return 0
 
 

@@ -30,7 +30,6 @@ import pathlib
 import numpy as np
 
 from nao_locomotion.mpc.compiled import compile_c_source
-from nao_locomotion.mpc.hpipm_library import library_dir
 
 MODES = {"speed_abs": 0, "speed": 1, "balance": 2, "robust": 3}
 DIMS = ("nx", "nu", "nbx", "nbu", "ng")
@@ -107,6 +106,8 @@ class HpipmOcpSolver:
     def __init__(self, horizon: int, *, mode: str = "balance", max_iter: int = 50,
                  tol: float = 1e-6, directory: str | os.PathLike | None = None):
         self.N, self.mode, self.max_iter, self.tol = horizon, MODES[mode], max_iter, tol
+        from nao_locomotion.mpc.hpipm_library import library_dir  # runnable as a module
+
         self.directory = pathlib.Path(directory or os.environ.get("NAO_MPC_HPIPM_DIR")
                                       or library_dir())
         self.lib = lib = _load(self.directory)
