@@ -1,0 +1,108 @@
+"""Benchmark of the closed loop over the real nodes: real time against lockstep.
+
+Runs ``bringup`` twice on the same command profile (real-time pacing, then lockstep as
+the baseline), records each run, and reads the bags with the project's reader. One JSON
+line of figures:
+
+* ``rtf``: sim seconds per wall second (from ``/clock``'s sim stamps against the DDS
+  source timestamps the recorder keeps);
+* MPC ticks answered against the ticks due, solve time median / p95 / max (ms), tick
+  overruns (solve time above the 20 ms period, fraction);
+* ``latency_sim_ms``: sim time from the state a plan was computed from to the plan's
+  arrival at the recorder (median / p95): the delay the robot really sees;
+* ``latency_wall_ms``: wall time from the ``/joint_states`` of that state to the plan;
+* ``fallen``, and the ratio of the real-time RTF to the lockstep one.
+
+Usage: ``python benchmarks/bench_loop_realtime.py [--duration S] [--profile NAME]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import subprocess
+import tempfile
+
+import numpy as np
+
+from nao_locomotion.bag.reader import BagReader
+
+WORKSPACE = pathlib.Path(__file__).resolve().parent.parent
+BRINGUP = WORKSPACE / "install/nao_mpc_ros/lib/nao_mpc_ros/bringup"
+PERIOD = 0.02
+
+
+def _stamp(msg) -> float:
+    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+
+
+def run(bag: pathlib.Path, duration: float, profile: str, lockstep: bool) -> dict:
+    cmd = [str(BRINGUP), "--duration", str(duration), "--record", str(bag),
+           "--profile", profile, *(["--lockstep"] if lockstep else [])]
+    env = {**os.environ, "ROS_DOMAIN_ID": str(120 + os.getpid() % 50 + int(lockstep))}
+    log = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=3600).stdout
+    reader = BagReader(bag)
+    clock_sim, clock_wall = [], []
+    joints_wall: dict[float, float] = {}
+    plans_log: dict[float, float] = {}
+    ticks = []
+    for raw, msg in reader.decoded(["/clock", "/joint_states", "/mpc/joint_trajectory",
+                                    "/mpc/diagnostics"]):
+        if raw.topic == "/clock":
+            clock_sim.append(msg.clock.sec + 1e-9 * msg.clock.nanosec)
+            clock_wall.append(raw.publish_time * 1e-9)
+        elif raw.topic == "/joint_states":
+            joints_wall[round(_stamp(msg), 4)] = raw.publish_time * 1e-9
+        elif raw.topic == "/mpc/joint_trajectory":
+            plans_log[round(_stamp(msg), 4)] = (raw.log_time * 1e-9, raw.publish_time * 1e-9)
+        else:
+            values = {kv.key: kv.value for kv in msg.status[0].values}
+            if "solve_time_ms" in values:
+                ticks.append((round(_stamp(msg), 4), float(values["solve_time_ms"]),
+                              float(values["state_time"])))
+    clock_sim, clock_wall = np.array(clock_sim), np.array(clock_wall)
+    active = clock_sim >= ticks[0][0] if ticks else clock_sim >= 0
+    rtf = float((clock_sim[active][-1] - clock_sim[active][0])
+                / (clock_wall[active][-1] - clock_wall[active][0]))
+    solve = np.array([t[1] for t in ticks])
+    lat_sim, lat_wall = [], []
+    for stamp, _, state_time in ticks:
+        if stamp in plans_log:
+            log_time, published = plans_log[stamp]
+            lat_sim.append(1e3 * (log_time - state_time))
+            if round(state_time, 4) in joints_wall:
+                lat_wall.append(1e3 * (published - joints_wall[round(state_time, 4)]))
+    span = ticks[-1][0] - ticks[0][0] if ticks else 0.0
+
+    def stats(values):
+        return ([round(float(np.median(values)), 2), round(float(np.percentile(values, 95)), 2)]
+                if len(values) else None)
+
+    return {
+        "rtf": round(rtf, 3), "ticks": len(ticks), "ticks_due": round(span / PERIOD) + 1,
+        "solve_ms": [*stats(solve), round(float(solve.max()), 2)] if len(solve) else None,
+        "overrun_fraction": round(float(np.mean(solve > 1e3 * PERIOD)), 3) if len(solve) else None,
+        "latency_sim_ms": stats(lat_sim), "latency_wall_ms": stats(lat_wall),
+        "fallen": "fallen: True" in log,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--duration", type=float, default=10.0, help="sim seconds per run")
+    parser.add_argument("--profile", default="stand", help="bringup command profile")
+    opts = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        realtime = run(pathlib.Path(tmp) / "realtime", opts.duration, opts.profile, False)
+        lockstep = run(pathlib.Path(tmp) / "lockstep", opts.duration, opts.profile, True)
+    print(json.dumps({
+        "benchmark": "loop_realtime", "profile": opts.profile, "duration_s": opts.duration,
+        "load_average_1min": round(os.getloadavg()[0], 2), "realtime": realtime,
+        "lockstep": lockstep, "rtf_ratio_realtime_to_lockstep":
+            round(realtime["rtf"] / lockstep["rtf"], 3) if lockstep["rtf"] else None}))
+
+
+if __name__ == "__main__":
+    main()
