@@ -5,7 +5,7 @@ closed loop of ``bench_mpc.py`` (the MPC's own model as plant) in a fresh proces
 build is chosen per process — ``REPEATS`` times. Per tick: wall and thread-CPU time of
 ``step``, its QP part, interior-point iterations, and the QP step's distance to the same
 QP solved by an independent reference: the full (not eliminated) QP through CasADi's HPIPM
-at tolerance 1e-10 (joint angles rad, corner-force multipliers N). Every ``REFERENCE_EVERY``
+at tolerance 1e-9 (joint angles rad, corner-force multipliers N). Every ``REFERENCE_EVERY``
 ticks the RTI plan is also compared with the converged plan of the same tick (Gauss-Newton
 SQP to convergence). Prints ONE JSON line: figures per variant (medians over repeats, with
 min-max spread), the load average, and the ratio of each variant's median to the baseline
@@ -59,7 +59,7 @@ def run_variant(overrides: dict, ticks: int) -> dict:
     if hasattr(mpc.qp, "lazy_input_rows"):
         mpc.qp.lazy_input_rows = lazy
     ocp, N = mpc.ocp, config.horizon
-    reference = StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=200, tol=1e-10,
+    reference = StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=200, tol=1e-9,
                              inf=config.bound_inf, mode="robust")
     solve, step_errors = mpc.qp.solve_stages, []
     spent = {"wall": 0.0, "cpu": 0.0}  # in the reference QP during a tick
@@ -136,7 +136,7 @@ def summarise(repeats: list[dict]) -> dict:
     for key, value in repeats[0].items():
         values = [r[key] for r in repeats]
         if isinstance(value, float):
-            out[key] = round(float(np.median(values)), 3 if "ms" in key or "_s" in key else 9)
+            out[key] = float(f"{np.median(values):.4g}")
             if key.endswith("_ms"):
                 out[key.replace("_ms", "_spread_ms")] = [round(min(values), 2),
                                                          round(max(values), 2)]

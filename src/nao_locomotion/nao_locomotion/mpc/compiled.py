@@ -21,14 +21,30 @@ import numpy as np
 
 CACHE_DIR = pathlib.Path(os.environ.get("NAO_MPC_CACHE", "~/.cache/nao_mpc")).expanduser()
 CFLAGS = ("-O1", "-fPIC", "-shared", "-march=native")
+#: Built ahead of time by ``python -m nao_locomotion.mpc.build_cache`` (gcc needs minutes on
+#: the linearisation at -O2, too long for a first start); used whenever present.
+OPTIMIZED_CFLAGS = ("-O2", "-fPIC", "-shared", "-march=native")
 
 
-def compile_function(function: ca.Function) -> ca.Function:
-    """The same function as compiled C, built on first use and cached."""
+def _library(function: ca.Function, cflags) -> pathlib.Path:
     key = hashlib.sha256(
-        (function.serialize() + ca.__version__ + " ".join(CFLAGS)).encode()).hexdigest()[:16]
+        (function.serialize() + ca.__version__ + " ".join(cflags)).encode()).hexdigest()[:16]
+    return CACHE_DIR / f"{function.name()}_{key}.so"
+
+
+def compile_function(function: ca.Function, cflags=None) -> ca.Function:
+    """The same function as compiled C, built on first use and cached.
+
+    With ``cflags`` None: the :data:`OPTIMIZED_CFLAGS` build if cached, else the
+    :data:`CFLAGS` one (compiled now if missing).
+    """
+    if cflags is None:
+        optimized = _library(function, OPTIMIZED_CFLAGS)
+        if optimized.exists():
+            return ca.external(function.name(), str(optimized))
+        cflags = CFLAGS
     name = function.name()
-    library = CACHE_DIR / f"{name}_{key}.so"
+    library = _library(function, cflags)
     if not library.exists():
         CACHE_DIR.mkdir(parents=True, exist_ok=True)
         with tempfile.TemporaryDirectory(dir=CACHE_DIR) as tmp:
@@ -37,10 +53,18 @@ def compile_function(function: ca.Function) -> ca.Function:
             gen.add(function)
             gen.generate(tmp + os.sep)
             target = pathlib.Path(tmp) / library.name
-            subprocess.run(["gcc", *CFLAGS, str(source), "-o", str(target), "-lm"],
+            subprocess.run(["gcc", *cflags, str(source), "-o", str(target), "-lm"],
                            check=True, capture_output=True)
             shutil.move(str(target), library)  # atomic within the cache directory
     return ca.external(name, str(library))
+
+
+def optimization_level(function: ca.Function) -> str:
+    """Which build :func:`compile_function` loads for ``function`` ("-O2", "-O1" or none)."""
+    for cflags in (OPTIMIZED_CFLAGS, CFLAGS):
+        if _library(function, cflags).exists():
+            return cflags[0]
+    return "none"
 
 
 def compile_c_source(name: str, source: str) -> pathlib.Path:

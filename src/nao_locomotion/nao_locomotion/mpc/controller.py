@@ -65,16 +65,17 @@ class CentroidalMPC:
         self.ocp = ocp = CentroidalOcp(cfg, self.model, q_nominal, bounds)
         self.joint_names = names
         N = cfg.horizon
-        self._lin = BufferedFunction(compiled_map(ocp.f_linearize, N, compile))
+        self._sources = (ocp.f_linearize, self._evaluation_function(),
+                         self._geometry_function_of(ocp))
+        self._lin = BufferedFunction(compiled_map(self._sources[0], N, compile))
         self._lin_terminal = BufferedFunction(ocp.f_linearize_terminal)
         self._add_map = ocp.f_add.map(N + 1)
-        self._eval = BufferedFunction(compiled_map(self._evaluation_function(), N, compile))
+        self._eval = BufferedFunction(compiled_map(self._sources[1], N, compile))
         qp_class = EliminatedQp if cfg.qp_solver == "eliminated" else StructuredQp
         self.qp = qp_class(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
                            tol=cfg.qp_tol, inf=cfg.bound_inf, mode=cfg.qp_mode)
         self._sole_fun = self._sole_function()
-        self._geometry = BufferedFunction(compiled_map(self._geometry_function(), N + 1,
-                                                       compile))
+        self._geometry = BufferedFunction(compiled_map(self._sources[2], N + 1, compile))
         self.references = self._reference_generator(q_nominal)
         self.startup_time = time.perf_counter() - start
         self.reset()
@@ -95,12 +96,17 @@ class CentroidalMPC:
             ca.sumsqr(ocp.f_residual(x, u, p)), ocp.f_diff(ocp.f_step(x, u), xn),
             ocp.f_path(x, u, p)])
 
-    def _geometry_function(self) -> ca.Function:
+    def _geometry_function_of(self, ocp) -> ca.Function:
         """Per node: CoM, contact corners and sole rotations/origins (world) at q."""
-        q = self.ocp.kin.q
-        com, corners = self.ocp.dyn.f_points(q)
-        rot, pos = self._sole_fun(q)
-        return ca.Function("geometry", [q], [com, corners, rot, pos])
+        q = ocp.kin.q
+        com, corners = ocp.dyn.f_points(q)
+        rot = [ocp.kin.frame_placement(s)[0] for s in SOLE_FRAMES]
+        pos = [ocp.kin.frame_placement(s)[1] for s in SOLE_FRAMES]
+        return ca.Function("geometry", [q], [com, corners, ca.horzcat(*rot), ca.horzcat(*pos)])
+
+    def compiled_functions(self) -> tuple[ca.Function, ...]:
+        """The per-stage functions compiled to C (for ``build_cache``)."""
+        return self._sources
 
     def _reference_generator(self, q_nominal) -> ReferenceGenerator:
         cfg = self.config

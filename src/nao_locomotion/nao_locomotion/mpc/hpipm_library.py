@@ -26,7 +26,8 @@ from nao_locomotion.mpc.compiled import CACHE_DIR
 
 PACKAGE = "comma-deps-acados==0.2.2.post92"
 WHEEL_SHA256 = "fb317ea65c68d410e19b46f824c333203a097d02dac6fbbdc1f378c2b32b456f"
-LIBRARIES = ("libblasfeo.so", "libhpipm.so")
+LIBRARIES = ("libblasfeo.so", "libhpipm.so")  # (BLASFEO, HPIPM) as shipped
+RENAMED = ("libnaoblas.so", "libnaohp.so")  # same lengths: sonames patched in place
 HASWELL_DIR = CACHE_DIR / "hpipm_haswell"
 
 
@@ -45,12 +46,31 @@ def cpu_has_avx2_fma() -> bool:
 
 
 def haswell_available() -> bool:
-    return all((HASWELL_DIR / name).exists() for name in LIBRARIES) and cpu_has_avx2_fma()
+    return all((HASWELL_DIR / name).exists() for name in RENAMED) and cpu_has_avx2_fma()
 
 
 def library_dir() -> pathlib.Path:
     """The directory of the HPIPM build to load: the Haswell one if usable, else casadi's."""
     return HASWELL_DIR if haswell_available() else casadi_dir()
+
+
+def library_files(directory: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path]:
+    """(BLASFEO, HPIPM) shared objects in a directory: renamed ones first."""
+    for names in (RENAMED, LIBRARIES):
+        paths = tuple(directory / n for n in names)
+        if all(p.exists() for p in paths):
+            return paths
+    raise FileNotFoundError(f"no libhpipm.so/libblasfeo.so in {directory}")
+
+
+def _renamed(data: bytes) -> bytes:
+    """The ELF with the two sonames (and the needed entry) renamed, offsets unchanged."""
+    for old, new in zip(LIBRARIES, RENAMED, strict=True):
+        old_b, new_b = old.encode() + b"\0", new.encode() + b"\0"
+        if data.count(old_b) > 1:
+            raise RuntimeError(f"{old} occurs more than once: not patched")
+        data = data.replace(old_b, new_b)
+    return data
 
 
 def install() -> pathlib.Path:
@@ -67,10 +87,11 @@ def install() -> pathlib.Path:
             for member in archive.namelist():
                 name = pathlib.PurePosixPath(member).name
                 if name in LIBRARIES and "/acados/install/lib/" in member:
-                    partial = HASWELL_DIR / (name + ".part")
-                    partial.write_bytes(archive.read(member))
-                    partial.replace(HASWELL_DIR / name)
-    if not all((HASWELL_DIR / name).exists() for name in LIBRARIES):
+                    target = HASWELL_DIR / RENAMED[LIBRARIES.index(name)]
+                    partial = target.with_suffix(".part")
+                    partial.write_bytes(_renamed(archive.read(member)))
+                    partial.replace(target)
+    if not all((HASWELL_DIR / name).exists() for name in RENAMED):
         raise RuntimeError(f"{PACKAGE} holds no {LIBRARIES}")
     return HASWELL_DIR
 

@@ -63,8 +63,12 @@ _P, _I = ctypes.c_void_p, ctypes.c_int
 
 
 def _load(directory: pathlib.Path):
-    ctypes.CDLL(str(directory / "libblasfeo.so"), mode=ctypes.RTLD_GLOBAL)
-    lib = ctypes.CDLL(str(directory / "libhpipm.so"))
+    from nao_locomotion.mpc.hpipm_library import library_files  # runnable as a module
+
+    blasfeo, hpipm = library_files(directory)
+    # Local scope: this BLASFEO/HPIPM must not serve CasADi's HPIPM plugin, nor it us.
+    ctypes.CDLL(str(blasfeo), mode=ctypes.RTLD_LOCAL)
+    lib = ctypes.CDLL(str(hpipm), mode=ctypes.RTLD_LOCAL)
     lib.d_ocp_qp_dim_memsize.argtypes, lib.d_ocp_qp_dim_memsize.restype = [_I], ctypes.c_size_t
     for name in ("d_ocp_qp_memsize", "d_ocp_qp_sol_memsize", "d_ocp_qp_ipm_arg_memsize"):
         getattr(lib, name).argtypes, getattr(lib, name).restype = [_P], ctypes.c_size_t

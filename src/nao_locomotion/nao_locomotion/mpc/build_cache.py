@@ -1,0 +1,37 @@
+"""Build the MPC's fast paths ahead of time: ``python -m nao_locomotion.mpc.build_cache``.
+
+1. the AVX2 HPIPM/BLASFEO build (:func:`~nao_locomotion.mpc.hpipm_library.install`),
+2. the linearisation and plan evaluation of the default ``MpcConfig`` compiled at -O2
+   (gcc takes minutes on the linearisation, about 1.7× faster to evaluate than the -O1 build
+   a first start compiles in ~25 s).
+
+Both land in ``~/.cache/nao_mpc`` and are used from then on; a changed OCP falls back to the
+-O1 first-use build until this is run again.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from nao_locomotion.mpc.compiled import OPTIMIZED_CFLAGS, compile_function
+from nao_locomotion.mpc.config import MpcConfig
+from nao_locomotion.mpc.hpipm_library import install
+
+
+def main(argv=None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    if "--no-hpipm" not in args:
+        print("HPIPM (AVX2):", install(), flush=True)
+    from nao_locomotion.mpc.controller import CentroidalMPC
+
+    mpc = CentroidalMPC(MpcConfig())
+    for function in mpc.compiled_functions():
+        start = time.perf_counter()
+        compile_function(function, OPTIMIZED_CFLAGS)
+        print(f"{function.name()}: -O2 in {time.perf_counter() - start:.0f} s", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
