@@ -1,0 +1,89 @@
+"""The eliminated QP (HPIPM C API) against the full OCP QP (CasADi's HPIPM) on real QPs."""
+
+import numpy as np
+import pytest
+from schedules import single_step
+
+from nao_locomotion.model import load_robot_model
+from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
+from nao_locomotion.mpc.eliminated_qp import EliminatedQp
+from nao_locomotion.mpc.hpipm_library import HASWELL_DIR, casadi_dir, haswell_available
+from nao_locomotion.mpc.hpipm_ocp import HpipmOcpSolver
+from nao_locomotion.mpc.structured_qp import StructuredQp
+
+N, DT = 25, 0.02
+
+
+@pytest.fixture(scope="module")
+def qps():
+    """Gauss-Newton QPs of a stepping tick: the first from rest, then the converging ones."""
+    mpc = CentroidalMPC(MpcConfig(horizon=N, dt=DT), load_robot_model())
+    captured = []
+    solve = mpc.qp.solve_stages
+
+    def capture(*args):
+        captured.append(args)
+        return solve(*args)
+
+    mpc.qp.solve_stages = capture
+    q = mpc.standing_configuration()
+    q[2] -= 0.004
+    v = np.zeros(mpc.robot.nv)
+    v[0] = 0.05
+    result = mpc.step(Observation(q, v), 0.0, single_step(0.0, N, DT, start=3, length=12),
+                      sqp_iterations=3)
+    assert result.ok, result.status
+    return mpc.ocp, captured
+
+
+def reference(ocp):
+    return StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=200, tol=1e-9, mode="robust")
+
+
+def test_eliminated_qp_has_the_full_qps_solution(qps):
+    ocp, captured = qps
+    ref = reference(ocp)
+    eliminated = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100)
+    for args in captured:
+        full, reduced = ref.solve_stages(*args), eliminated.solve_stages(*args)
+        assert full.success and reduced.success, (full.status, reduced.status)
+        np.testing.assert_allclose(reduced.dx, full.dx, atol=1e-6)
+        np.testing.assert_allclose(reduced.du[:, :ocp.nj], full.du[:, :ocp.nj], atol=1e-5)
+        # Multipliers of the friction-pyramid edges (N per unit edge): looser.
+        np.testing.assert_allclose(reduced.du[:, ocp.nj:], full.du[:, ocp.nj:], atol=1e-3)
+    # Double support: no joint velocity left; single support: 3 per stage, plus stance λ.
+    assert eliminated.last_sizes[0] < 0.75 * eliminated.nz
+
+
+def test_lazy_joint_velocity_rows_are_exact_when_limits_bind(qps):
+    ocp, captured = qps
+    blocks, lx, ux, lu, uu, lg, ug = captured[0]
+    free = reference(ocp).solve_stages(*captured[0])
+    # Joint velocity steps limited to 60 % of the free step's peak from node 1 on (node 0's
+    # velocities are fixed by the measured state in double support), so some limits bind.
+    limit = 0.6 * np.abs(free.du[1:, :ocp.nj]).max()
+    lu, uu = lu.copy(), uu.copy()
+    lu[1:, :ocp.nj] = np.maximum(lu[1:, :ocp.nj], -limit)
+    uu[1:, :ocp.nj] = np.minimum(uu[1:, :ocp.nj], limit)
+    args = (blocks, lx, ux, lu, uu, lg, ug)
+    full = reference(ocp).solve_stages(*args)
+    lazy = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100)
+    reduced = lazy.solve_stages(*args)
+    assert full.success and reduced.success, (full.status, reduced.status)
+    assert lazy.resolves >= 1  # the step without the rows broke a limit
+    assert np.abs(full.du[1:, :ocp.nj]).max() == pytest.approx(limit, rel=1e-4)
+    np.testing.assert_allclose(reduced.du[:, :ocp.nj], full.du[:, :ocp.nj], atol=1e-5)
+    np.testing.assert_allclose(reduced.dx, full.dx, atol=1e-6)
+
+
+@pytest.mark.skipif(not haswell_available(), reason="AVX2 HPIPM not installed (build_cache)")
+def test_avx2_and_generic_hpipm_builds_agree_in_one_process(qps):
+    ocp, captured = qps
+    builds = [EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100)
+              for _ in range(2)]
+    builds[0].solver = HpipmOcpSolver(N, tol=1e-9, max_iter=100, directory=HASWELL_DIR)
+    builds[1].solver = HpipmOcpSolver(N, tol=1e-9, max_iter=100, directory=casadi_dir())
+    for args in captured:
+        fast, generic = (b.solve_stages(*args) for b in builds)
+        assert fast.success and generic.success
+        np.testing.assert_allclose(fast.dx, generic.dx, atol=1e-7)
