@@ -5,12 +5,16 @@ run for ``TICKS`` control periods with the MPC's own model as the plant (the fir
 planned input applied to the nonlinear dynamics, plus estimation-like noise). Per tick
 the solve time, QP iterations and constraint violation are recorded; at a few ticks the
 same OCP is solved to convergence (Gauss-Newton SQP to 1e-9 and IPOPT, exact Hessian)
-and the RTI plan's distance to it is reported. Prints ONE JSON line.
+and the RTI plan's distance to it is reported beside the times. Times are wall clock and
+thread CPU (the latter is what one core spends, less sensitive to other jobs on this shared
+machine; the load average is reported). Prints ONE JSON line. The QP alternatives are
+compared in ``bench_mpc_solvers.py``.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import time
 
 import casadi as ca
@@ -18,6 +22,7 @@ import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
+from nao_locomotion.mpc.compiled import optimization_level
 from nao_locomotion.mpc.ipopt_reference import IpoptReference
 
 TICKS = 150
@@ -78,19 +83,20 @@ def run(config, ticks, reference_ticks=(), period=0.02):
     rng = np.random.default_rng(0)
     N, dt = config.horizon, config.dt
     x = np.r_[np.zeros(6), mpc.standing_configuration(full=False)]
-    times, iters, viols, failures, qp_times = [], [], [], 0, []
+    times, cpu_times, iters, viols, failures, qp_times = [], [], [], [], 0, []
     rti_errors, force_errors, ipopt_times, ipopt_iters, ipopt_errors = [], [], [], [], []
     for tick in range(ticks):
         t = tick * period
         schedule = walking_schedule(t, N, dt)
         obs = observation_from_state(mpc, x, rng)
         before = mpc.snapshot()
-        tick_start = time.perf_counter()
+        tick_start, cpu_start = time.perf_counter(), time.thread_time()
         result = mpc.step(obs, t, schedule)
         times.append(time.perf_counter() - tick_start)
+        cpu_times.append(time.thread_time() - cpu_start)
         iters.append(result.qp_iterations)
         viols.append(result.constraint_violation)
-        qp_times.append(result.extras.get("qp_time", np.nan))
+        qp_times.append(result.extras.get("qp_total_time", np.nan))
         failures += not result.ok
         if tick in reference_ticks:
             after = mpc.snapshot()
@@ -107,12 +113,21 @@ def run(config, ticks, reference_ticks=(), period=0.02):
                                              - converged.corner_forces).max()))
         u0 = np.r_[result.joint_velocities[0], result.corner_forces[0].ravel()]
         x = np.asarray(plant(x, u0)).ravel()
-    ms = 1e3 * np.array(times)
+    ms, cpu = 1e3 * np.array(times), 1e3 * np.array(cpu_times)
+    qp = getattr(mpc.qp, "solver", None)
     figures = {
+        "qp_solver": config.qp_solver, "qp_mode": config.qp_mode,
+        "hpipm_build": str(getattr(qp, "directory", "casadi conic plugin")),
+        "linearisation_build": optimization_level(mpc.compiled_functions()[0]),
         "N": N, "dt": dt, "joints": len(config.joints), "variables": mpc.qp.nz,
-        "constraints": mpc.qp.na, "ticks": ticks, "failures": failures,
+        "constraints": mpc.qp.na,
+        "reduced_qp_variables_rows": list(getattr(mpc.qp, "last_sizes", (mpc.qp.nz, mpc.qp.na))),
+        "ticks": ticks, "failures": failures,
         "median_ms": round(float(np.median(ms)), 2),
         "p95_ms": round(float(np.percentile(ms, 95)), 2), "max_ms": round(float(ms.max()), 2),
+        "cpu_median_ms": round(float(np.median(cpu)), 2),
+        "cpu_p95_ms": round(float(np.percentile(cpu, 95)), 2),
+        "cpu_max_ms": round(float(cpu.max()), 2),
         "qp_ms_median": round(1e3 * float(np.median(qp_times)), 2),
         "qp_iterations_median": float(np.median(iters)), "qp_iterations_max": int(max(iters)),
         "constraint_violation_max": float(max(viols)), "startup_s": round(startup, 2),
@@ -131,14 +146,17 @@ def run(config, ticks, reference_ticks=(), period=0.02):
 
 
 def main():
+    load = os.getloadavg()
     figures = run(MpcConfig(), TICKS, REFERENCE_TICKS)
     coarse = run(MpcConfig(horizon=12, dt=0.04), TICKS // 2)
     print(json.dumps({
-        "bench": "mpc", "solver": "RTI: compiled Gauss-Newton linearisation + HPIPM (CasADi)",
+        "bench": "mpc", "solver": "RTI: compiled Gauss-Newton linearisation + one QP "
+        f"({figures['qp_solver']}, HPIPM {figures['qp_mode']})",
         **figures,
         "coarse_N12_dt0.04": {k: coarse[k] for k in (
-            "median_ms", "p95_ms", "max_ms", "qp_ms_median", "qp_iterations_median",
-            "failures", "constraint_violation_max")},
+            "median_ms", "p95_ms", "max_ms", "cpu_median_ms", "cpu_p95_ms", "qp_ms_median",
+            "qp_iterations_median", "failures", "constraint_violation_max")},
+        "load_average_before_after": [round(v, 2) for v in load + os.getloadavg()],
     }))
 
 

@@ -76,6 +76,7 @@ class CentroidalMPC:
                            tol=cfg.qp_tol, inf=cfg.bound_inf, mode=cfg.qp_mode)
         self._sole_fun = self._sole_function()
         self._geometry = BufferedFunction(compiled_map(self._sources[2], N + 1, compile))
+        self._bounds_cache = {}
         self.references = self._reference_generator(q_nominal)
         self.startup_time = time.perf_counter() - start
         self.reset()
@@ -216,9 +217,16 @@ class CentroidalMPC:
 
     def _stage_bounds(self, schedule):
         """(lg, ug, lu, uu) of all stages for the schedule's contact flags, unshifted."""
-        return tuple(np.array(a) for a in zip(*[
-            self.ocp.stage_bounds(schedule.contact[k], schedule.swing_vz[k])
-            for k in range(self.config.horizon)], strict=True))
+        cache, rows = self._bounds_cache, []
+        for k in range(self.config.horizon):
+            # A gait repeats its (flags, swing velocity) pairs: look them up, exactly.
+            key = (schedule.contact[k].tobytes(), schedule.swing_vz[k].tobytes())
+            if key not in cache:
+                if len(cache) > 4096:
+                    cache.clear()
+                cache[key] = self.ocp.stage_bounds(schedule.contact[k], schedule.swing_vz[k])
+            rows.append(cache[key])
+        return tuple(np.array(a) for a in zip(*rows, strict=True))
 
     def _bounds(self, stage_bounds, X, U_ref):
         ocp, N = self.ocp, self.config.horizon
