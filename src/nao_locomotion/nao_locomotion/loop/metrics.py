@@ -3,7 +3,7 @@
 All speeds are in the heading frame of the true torso yaw at each tick (vx forward, vy
 left, m/s), turning rates from the unwrapped true yaw (rad/s). "Steady" figures use the
 records inside a time window (s, sim time). A sole is "loaded" when its true normal
-force exceeds ``LOADED_FORCE``; a stance interval is a run of loaded ticks.
+force exceeds ``LOADED_FORCE``.
 """
 
 from __future__ import annotations
@@ -46,11 +46,14 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 def stance_slip(records: Sequence[TickRecord]) -> dict[str, float]:
     """Horizontal travel of loaded soles (mm): largest and mean over stance intervals.
 
-    Per interval, the largest distance of the sole origin from where it was at the
-    interval's second tick (the first may still be the impact).
+    A stance interval: the schedule says stance and the sole carries load (a sole the
+    plan already lifts may still drag, which is not slip). Per interval, the largest
+    distance of the sole origin from where it was at the interval's second tick (the
+    first may still be the impact).
     """
     soles = np.array([r.true_sole_position for r in records])
     loaded = np.array([r.true_sole_force_z for r in records]) > LOADED_FORCE
+    loaded &= np.array([r.schedule_contact for r in records]) > 0.5
     slips = []
     for foot in range(2):
         for start, end in _runs(loaded[:, foot]):
@@ -114,6 +117,21 @@ def stop_time(records: Sequence[TickRecord], t_stop: float) -> float:
         if still[window].all() and t[-1] >= t[i] + min(STANDING_HOLD, 0.2):
             return float(t[i] - t_stop)
     return float("nan")
+
+
+def push_excursion(records: Sequence[TickRecord], t_push: float) -> float:
+    """Largest horizontal torso deviation (mm) after ``t_push`` (s) from the path the
+    torso would have kept at its velocity just before the push."""
+    t = np.array([r.t for r in records])
+    xy = np.array([r.true_position[:2] for r in records])
+    before = np.flatnonzero(t < t_push)
+    if before.size == 0 or t[-1] <= t_push:
+        return float("nan")
+    i = before[-1]
+    v = records[i].true_velocity_world[:2]
+    after = t > t_push
+    path = xy[i] + np.outer(t[after] - t[i], v)
+    return 1e3 * float(np.max(np.linalg.norm(xy[after] - path, axis=1)))
 
 
 def walking_figures(records: Sequence[TickRecord], window: tuple[float, float],

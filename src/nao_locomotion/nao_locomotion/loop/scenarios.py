@@ -109,7 +109,7 @@ def _library() -> dict[str, Scenario]:
     ]
     directions = {"fwd": (1, 0), "back": (-1, 0), "left": (0, 1), "right": (0, -1)}
     for d, (ux, uy) in directions.items():
-        for f in (5, 10, 15):
+        for f in (5, 10, 15, 20, 30):
             out.append(_push(f"push_stand_{d}_{f}N", (f * ux, f * uy, 0.0), None, 2.0))
         out.append(_push(f"push_walk_{d}_10N", (10 * ux, 10 * uy, 0.0), (0.2, 0.0, 0.0), 6.0))
     for v in (0.1, 0.2, 0.3):
@@ -126,6 +126,7 @@ def _library() -> dict[str, Scenario]:
                  steady=(3.0, 6.0), stop_at=6.0),
         random_profile(0),
     ]
+    out.append(_walk("walk_fwd_0.25", (0.25, 0.0, 0.0)))
     for v in (0.35, 0.4, 0.45, 0.5):
         out.append(_walk(f"walk_fwd_{v:g}", (v, 0.0, 0.0),
                          command_filter={"max_forward_speed": v}))
@@ -161,6 +162,8 @@ def evaluate(scenario: Scenario, records: list[TickRecord]) -> dict:
         out["stop_time"] = metrics.stop_time(records, scenario.stop_at + scenario.offset)
     if scenario.pushes:
         out["survived"] = not out["fell"]
+        out["push_excursion_mm"] = metrics.push_excursion(
+            records, min(scenario.push_times()))
     return out
 
 

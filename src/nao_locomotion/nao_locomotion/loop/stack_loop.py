@@ -57,6 +57,7 @@ class TickRecord:
 
     Quaternions (x, y, z, w) torso -> world; ``true_sole_position`` (2, 3) the sole
     origins (m, left then right) and ``true_sole_yaw`` (2,) their headings (rad);
+    ``footholds`` (2, 3) the MPC's landing targets of swinging soles (NaN when none);
     ``joint_speed_peak`` (25,) the largest measured |v| of each motor (MOTOR_JOINTS order)
     over the tick's sensor samples (rad/s); ``gait_mode`` the scheduler's mode.
     """
@@ -74,6 +75,7 @@ class TickRecord:
     estimated_orientation: np.ndarray
     joint_speed_peak: np.ndarray
     gait_mode: str
+    footholds: np.ndarray
     schedule_contact: np.ndarray
     measured_contact: np.ndarray
     true_sole_force_z: np.ndarray
@@ -175,6 +177,7 @@ class StackLoop:
             estimated_velocity_world=est.linear_velocity_world.copy(),
             estimated_orientation=np.asarray(est.orientation, dtype=float).copy(),
             joint_speed_peak=peak, gait_mode=self.gait.mode,
+            footholds=np.asarray(result.footholds, dtype=float).copy(),
             schedule_contact=schedule.contact[0].copy(),
             measured_contact=np.asarray(est.contact, dtype=bool).copy(),
             true_sole_force_z=np.array([obs.true_sole_wrench[s][2] for s in SOLE_FRAMES]),

@@ -4,7 +4,8 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
 
 * heading ψ_k and CoM x/y path: integrated from the command starting at an internal
   reference (kept within ``com_reference_slack`` of the estimate); with a zero command the
-  CoM reference relaxes to the centre of the sole corners, so standing loads them evenly;
+  CoM reference relaxes to the centre of the sole corners while both soles stand, so
+  standing loads them evenly, and stays put while stepping (in place, or closing a stop);
 * momentum: ``l = m v_world``, ``k_z = I_zz wz``;
 * foothold of a swinging sole (Raibert / capture-point style): at its touchdown node k_td,
   ``CoM_ref(k_td) + R_z(ψ)·(nominal offset of that sole) + v·T_swing/2 + g_cp (v_com − v)
@@ -43,9 +44,10 @@ from nao_locomotion.mpc.ocp import (
 GRAVITY = 9.81
 #: Reach of a step from the stance sole, in its heading frame (NAO's legs, m, rad).
 MAX_STEP_X = 0.12
-MIN_WIDTH_FRACTION = 0.9
+MIN_WIDTH_FRACTION = 1.0
 MAX_EXTRA_WIDTH = 0.08
 MAX_FOOT_YAW = 0.4
+TOE_LENGTH = 0.11  #: sole origin to toe (m)
 
 
 @dataclass
@@ -107,10 +109,13 @@ class ReferenceGenerator:
         st.t = t
         st.yaw = float(yaw + np.clip(_wrap(st.yaw + wz * elapsed - yaw), -0.2, 0.2))
         moving = abs(vx) + abs(vy) + abs(wz) > 1e-6
+        stepping = bool(np.any(schedule.contact < 0.5))
         if moving:
             st.com_xy = st.com_xy + _rot_z(st.yaw) @ np.array([vx, vy]) * elapsed
-        else:
+        elif not stepping:
             st.com_xy = st.com_xy + (centre - st.com_xy) * min(1.0, elapsed / 0.3)
+        # Stepping on a zero command the reference stays put: following the soles' centre
+        # it would let the footholds walk away step by step.
         st.com_xy = com[:2] + np.clip(st.com_xy - com[:2], -self.slack, self.slack)
 
         p = np.zeros((n1, N_PARAM))
@@ -179,7 +184,8 @@ class ReferenceGenerator:
 
         In that sole's heading frame the swing sole lands at most ``MAX_STEP_X`` ahead
         or behind, and laterally between ``MIN_WIDTH_FRACTION`` of the nominal stance
-        width and that width plus ``MAX_EXTRA_WIDTH`` on its own side; its yaw within
+        width (plus the toe's sideways swing ``TOE_LENGTH |sin Δψ|`` of a yawed sole) and
+        that width plus ``MAX_EXTRA_WIDTH`` on its own side; its yaw within
         ``MAX_FOOT_YAW`` of the other sole's.
         """
         other_xy, other_yaw = other
@@ -189,8 +195,9 @@ class ReferenceGenerator:
         mid = 0.5 * (yaw + other_yaw)
         rel = _rot_z(-mid) @ (target - other_xy)
         rel[0] = np.clip(rel[0], -MAX_STEP_X, MAX_STEP_X)
-        rel[1] = side * np.clip(side * rel[1], MIN_WIDTH_FRACTION * nominal,
-                                nominal + MAX_EXTRA_WIDTH)
+        # Yawed soles swing their toes (and heels) sideways: keep that much more apart.
+        clearance = MIN_WIDTH_FRACTION * nominal + TOE_LENGTH * abs(np.sin(yaw - other_yaw))
+        rel[1] = side * np.clip(side * rel[1], clearance, nominal + MAX_EXTRA_WIDTH)
         return other_xy + _rot_z(mid) @ rel, yaw
 
 
