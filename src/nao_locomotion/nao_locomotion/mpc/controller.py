@@ -16,6 +16,7 @@ shifted; nothing raises out of ``step``.
 
 from __future__ import annotations
 
+import subprocess
 import time
 
 import casadi as ca
@@ -71,9 +72,7 @@ class CentroidalMPC:
         self._lin_terminal = BufferedFunction(ocp.f_linearize_terminal)
         self._add_map = ocp.f_add.map(N + 1)
         self._eval = BufferedFunction(compiled_map(self._sources[1], N, compile))
-        qp_class = EliminatedQp if cfg.qp_solver == "eliminated" else StructuredQp
-        self.qp = qp_class(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
-                           tol=cfg.qp_tol, inf=cfg.bound_inf, mode=cfg.qp_mode)
+        self.qp = self._qp_solver(N)
         self._sole_fun = self._sole_function()
         self._geometry = BufferedFunction(compiled_map(self._sources[2], N + 1, compile))
         self._bounds_cache = {}
@@ -82,6 +81,19 @@ class CentroidalMPC:
         self.reset()
 
     # ---- construction helpers --------------------------------------------------------
+    def _qp_solver(self, N):
+        """The configured QP; the full one if HPIPM's C API cannot be set up (no gcc, …)."""
+        cfg, ocp = self.config, self.ocp
+        options = {"max_iter": cfg.qp_max_iter, "tol": cfg.qp_tol, "inf": cfg.bound_inf,
+                   "mode": cfg.qp_mode}
+        self.qp_note = cfg.qp_solver
+        if cfg.qp_solver == "eliminated":
+            try:
+                return EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, **options)
+            except (OSError, subprocess.CalledProcessError) as exc:
+                self.qp_note = f"structured (eliminated unavailable: {exc})"
+        return StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, **options)
+
     def _sole_function(self) -> ca.Function:
         kin = self.ocp.kin
         rot = [kin.frame_placement(s)[0] for s in SOLE_FRAMES]
