@@ -88,12 +88,10 @@ class EliminatedQp:
         eq = (hi - lo <= 0) & np.isfinite(lo)
         ineq = ~eq & (np.isfinite(lo) | np.isfinite(hi))
         bounded = np.isfinite(lu) | np.isfinite(uu)
-        first = np.zeros((N, 1), bool)
-        first[0] = True  # node 0 is the pinned estimate: a group of its own
         data, maps = {}, []
         dims = {d: np.zeros(N + 1, dtype=np.int32) for d in ("nx", "nu", "nbx", "nbu", "ng")}
-        for ks, (fixed_k, eq_k, ineq_k, bounded_k, rows_k, _) in self._groups(
-                (fixed, eq, ineq, bounded, input_rows & bounded, first)):
+        for ks, (fixed_k, eq_k, ineq_k, bounded_k, rows_k) in self._groups(
+                (fixed, eq, ineq, bounded, input_rows & bounded)):
             De = blocks["D"][ks][:, eq_k]
             touched = ~fixed_k & (np.abs(De).max(axis=(0, 1), initial=0.0) > 0)
             svd = np.linalg.svd(De[:, :, touched], full_matrices=True) if touched.any() else None
@@ -150,29 +148,36 @@ class EliminatedQp:
         Rt = _mv(R, t) + qu
         Tt = _tr(T)
         add = data.setdefault
-        if ks[0] == 0:  # no state at node 0: rows on it alone are met or dropped
-            keep = np.abs(Dg[0]).sum(axis=1) > 0
-            Dg, lg, ug = Dg[:, keep], lg[:, keep], ug[:, keep]
-        else:
-            Mt = _tr(M)
-            add("Q", []).append((ks, blocks["Q"][ks] + Mt @ RM + Mt @ S + _tr(S) @ M))
-            add("q", []).append((ks, blocks["qx"][ks] + _mv(Mt, Rt) + _mv(_tr(S), t)))
-            add("S", []).append((ks, Tt @ (RM + S)))
-            add("A", []).append((ks, blocks["A"][ks] + B @ M))
-            add("C", []).append((ks, Cg))
-            dims["nx"][ks] = ndx
+        has_x = ks != 0  # node 0 is the pinned estimate: no state variable
+        if has_x.any():
+            kx, Mx, Sx = ks[has_x], M[has_x], S[has_x]
+            Mt = _tr(Mx)
+            add("Q", []).append((kx, blocks["Q"][kx] + Mt @ RM[has_x] + Mt @ Sx + _tr(Sx) @ Mx))
+            add("q", []).append((kx, blocks["qx"][kx] + _mv(Mt, Rt[has_x])
+                                 + _mv(_tr(Sx), t[has_x])))
+            add("S", []).append((kx, Tt[has_x] @ (RM[has_x] + Sx)))
+            add("A", []).append((kx, blocks["A"][kx] + B[has_x] @ Mx))
+            add("C", []).append((kx, Cg[has_x]))
+            add("D", []).append((kx, Dg[has_x]))
+            add("lg", []).append((kx, lg[has_x]))
+            add("ug", []).append((kx, ug[has_x]))
+            dims["nx"][kx], dims["ng"][kx] = ndx, Dg.shape[1]
+        if not has_x.all():  # node 0: rows on its fixed state alone are met or dropped
+            i = int(np.flatnonzero(~has_x)[0])
+            keep = np.abs(Dg[i]).sum(axis=1) > 0
+            add("D", []).append((ks[i:i + 1], Dg[i:i + 1, keep]))
+            add("lg", []).append((ks[i:i + 1], lg[i:i + 1, keep]))
+            add("ug", []).append((ks[i:i + 1], ug[i:i + 1, keep]))
+            dims["ng"][0] = int(keep.sum())
         add("R", []).append((ks, Tt @ R @ T))
         add("r", []).append((ks, _mv(Tt, Rt)))
         add("B", []).append((ks, B @ T))
         add("b", []).append((ks, b + _mv(B, t)))
-        add("D", []).append((ks, Dg))
-        add("lg", []).append((ks, lg))
-        add("ug", []).append((ks, ug))
         ob = np.flatnonzero(bounded[K])
         add("idxbu", []).append((ks, np.broadcast_to(nw + ob, (G, len(ob)))))
         add("lbu", []).append((ks, lu[:, K[ob]]))
         add("ubu", []).append((ks, uu[:, K[ob]]))
-        dims["nu"][ks], dims["nbu"][ks], dims["ng"][ks] = nv, len(ob), Dg.shape[1]
+        dims["nu"][ks], dims["nbu"][ks] = nv, len(ob)
         maps.append((ks, M, T, t))
 
     def solve_stages(self, blocks, lx, ux, lu, uu, lg, ug) -> QpSolution:
