@@ -2,8 +2,8 @@
 # Mirrors the node's schema defaults; ranges are checked at start.
 gait_scheduler:
   ros__parameters:
-    # largest forward speed vx [m/s]
-    max_forward_speed: 0.3
+    # largest forward speed vx (the fastest walk that survives 20 s, docs/walking.md) [m/s]
+    max_forward_speed: 0.2
     # largest backward speed -vx [m/s]
     max_backward_speed: 0.15
     # largest sideways speed |vy| [m/s]

@@ -198,7 +198,9 @@ def test_filter_and_scheduler_together_clamp_and_ramp():
     for t in np.arange(0.0, 2.0, DT):
         out = filt.step(float(t))
         sched.step(GaitObservation(out), float(t))
-    assert out.command.vx == pytest.approx(0.3) and out.command.wz == pytest.approx(0.5)
+    limits = validate(COMMAND_FILTER_SCHEMA)
+    assert out.command.vx == pytest.approx(limits["max_forward_speed"])
+    assert out.command.wz == pytest.approx(limits["max_yaw_rate"])
     assert sched.mode == "walking"
 
 

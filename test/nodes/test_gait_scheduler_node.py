@@ -12,6 +12,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 
+from nao_locomotion.parameters import load_yaml
 from nao_ros_common import qos
 from nao_ros_common.conversions import (
     duration_to_seconds,
@@ -21,6 +22,9 @@ from nao_ros_common.conversions import (
 
 pytestmark = pytest.mark.integration
 PARAMS = ("--ros-args", "--params-file", str(CONFIG_DIR / "gait_scheduler.yaml"))
+#: the forward speed limit the node loads from its YAML
+FORWARD_LIMIT = load_yaml(CONFIG_DIR / "gait_scheduler.yaml", "gait_scheduler")[
+    "max_forward_speed"]
 
 
 @pytest.fixture
@@ -66,7 +70,7 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
 
     assert wait_for(lambda: cmd.get_subscription_count() > 0, 10.0)
     cmd.publish(twist(0.5, 0.0, 1.0))   # teleop_twist_keyboard's default speeds
-    assert wait_for(lambda: filtered(probe) == pytest.approx((0.3, 0.0, 0.5)), 10.0), \
+    assert wait_for(lambda: filtered(probe) == pytest.approx((FORWARD_LIMIT, 0.0, 0.5)), 10.0), \
         filtered(probe)
     assert "clamped velocity request [0.5, 0.0, 1.0]" in node.output()
     # Walking: the horizon holds swings with the Bezier vz and progress in (0, 1].
@@ -79,7 +83,7 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
     for bad in (twist(math.nan), twist(0.1, math.inf), twist(wz=-math.inf)):
         cmd.publish(bad)
     time.sleep(0.5)
-    assert filtered(probe) == pytest.approx((0.3, 0.0, 0.5))
+    assert filtered(probe) == pytest.approx((FORWARD_LIMIT, 0.0, 0.5))
     assert wait_for(lambda: "refused non-finite velocity request" in node.output(), 5.0)
     cmd.publish(twist(-1e9, 1e9, -1e9))
     assert wait_for(lambda: filtered(probe) == pytest.approx((-0.15, 0.1, -0.5)), 10.0), \

@@ -112,7 +112,7 @@ def _library() -> dict[str, Scenario]:
         for f in (5, 10, 15, 20, 30):
             out.append(_push(f"push_stand_{d}_{f}N", (f * ux, f * uy, 0.0), None, 2.0))
         out.append(_push(f"push_walk_{d}_10N", (10 * ux, 10 * uy, 0.0), (0.2, 0.0, 0.0), 6.0))
-    for v in (0.1, 0.2, 0.3):
+    for v in (0.1, 0.2):
         out.append(_walk(f"walk_fwd_{v:g}", (v, 0.0, 0.0)))
     out += [
         _walk("walk_back_0.1", (-0.1, 0.0, 0.0)),
@@ -126,8 +126,8 @@ def _library() -> dict[str, Scenario]:
                  steady=(3.0, 6.0), stop_at=6.0),
         random_profile(0),
     ]
-    out.append(_walk("walk_fwd_0.25", (0.25, 0.0, 0.0)))
-    for v in (0.35, 0.4, 0.45, 0.5):
+    # Beyond the command filter's forward limit: the limit raised to the request.
+    for v in (0.22, 0.25, 0.3, 0.35, 0.4):
         out.append(_walk(f"walk_fwd_{v:g}", (v, 0.0, 0.0),
                          command_filter={"max_forward_speed": v}))
     return {s.name: s for s in out}
