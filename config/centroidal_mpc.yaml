@@ -69,7 +69,7 @@ centroidal_mpc:
     # centroidal MPC qp_max_iter
     qp_max_iter: 50
     # centroidal MPC qp_tol
-    qp_tol: 1e-06
+    qp_tol: 1.0e-06
     # centroidal MPC bound_inf
     bound_inf: 10000.0
     # centroidal MPC qp_solver
