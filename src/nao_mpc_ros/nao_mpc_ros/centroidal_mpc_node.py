@@ -95,6 +95,7 @@ class CentroidalMpcNode(Node):
         self._corner_ids = [self.mpc.model.getFrameId(f) for s in SOLE_FRAMES
                             for f in CORNER_FRAMES[s]]
         self._standing = self.mpc.standing_configuration()
+        self._standing_wrench = self._even_split_wrench()
         self._estimate = None
         self._estimate_received = -np.inf
         self._joints = None
@@ -258,35 +259,48 @@ class CentroidalMpcNode(Node):
         self.pub_markers.publish(mpc_messages.markers(
             stamp, corners, result.corner_forces[0], result.footholds))
 
-    def _command_posture(self, t: float, joints: dict[str, float], reason: str,
-                         level: bytes) -> None:
+    def _command_posture(self, t: float, joints: dict[str, float], wrench: np.ndarray,
+                         reason: str, level: bytes) -> None:
         stamp = seconds_to_stamp(t)
         names = list(MOTOR_JOINTS)
         positions = np.array([[joints[n] for n in names]])
         self.pub_plan.publish(mpc_messages.joint_trajectory(
             stamp, names, np.zeros(1), positions, np.zeros_like(positions)))
-        weight = np.zeros((2, 6))
-        if level != DiagnosticStatus.ERROR:
-            weight[:, 2] = 0.5 * self.robot.mass * 9.81
-        for pub, msg in zip(self.pub_wrench, mpc_messages.sole_wrenches(stamp, weight),
+        for pub, msg in zip(self.pub_wrench, mpc_messages.sole_wrenches(stamp, wrench),
                             strict=True):
             pub.publish(msg)
         self.pub_diag.publish(mpc_messages.diagnostics(stamp, level, reason, self.stats))
+
+    def _even_split_wrench(self) -> np.ndarray:
+        """(2, 6) sole wrenches carrying half the weight each at the sole's corner
+        centroid (sole frame, torque about the sole origin): the MPC's standing split."""
+        model = self.robot.model
+        data = model.createData()
+        pin.framesForwardKinematics(model, data, self._standing)
+        wrench = np.zeros((2, 6))
+        force = np.array([0.0, 0.0, 0.5 * self.robot.mass * 9.81])
+        for i, sole in enumerate(SOLE_FRAMES):
+            frame = data.oMf[self.robot.frame_id(sole)]
+            centre = np.mean([frame.actInv(data.oMf[self.robot.frame_id(c)]).translation
+                              for c in CORNER_FRAMES[sole]], axis=0)
+            wrench[i] = np.r_[force, np.cross(centre, force)]
+        return wrench
 
     def _safe_stance(self, t: float, reason: str) -> None:
         """Command the balanced standing pose with the weight split over both soles."""
         self.stats["safe_stance"] += 1
         self.mpc.reset()
         standing = {n: float(self._standing[self.robot.q_index[n]]) for n in MOTOR_JOINTS}
-        self._command_posture(t, standing, f"safe stance: {reason}", DiagnosticStatus.WARN)
+        self._command_posture(t, standing, self._standing_wrench, f"safe stance: {reason}",
+                              DiagnosticStatus.WARN)
 
     def _hold_measured(self, t: float) -> None:
         self.mpc.reset()
         if self._joints is None:
             return
         measured = {n: self._joints[1].get(n, 0.0) for n in MOTOR_JOINTS}
-        self._command_posture(t, measured, "fallen: holding the measured posture",
-                              DiagnosticStatus.ERROR)
+        self._command_posture(t, measured, np.zeros((2, 6)),
+                              "fallen: holding the measured posture", DiagnosticStatus.ERROR)
 
 
 def main(args: list[str] | None = None) -> int:
