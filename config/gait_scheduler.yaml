@@ -25,7 +25,7 @@ gait_scheduler:
     # double support that shifts the weight before the first swing of a start [s]
     start_double_support_duration: 0.3
     # apex height of the swing sole above the floor [m]
-    swing_height: 0.02
+    swing_height: 0.03
     # downward sole speed at nominal touchdown [m/s]
     touchdown_speed: 0.0
     # steps taken after a stop request to bring the feet together, after the swing in progress

@@ -162,7 +162,7 @@ def test_extended_swing_descends_at_the_late_speed():
 
 
 def test_horizon_predicts_what_happens_without_events():
-    sched = make(horizon_nodes=25, horizon_dt=0.02)
+    sched = make(horizon_nodes=25, horizon_dt=0.02, swing_height=0.02)
     run(sched, 0.0, 0.5, command(vx=0.1))
     ahead = sched.step(GaitObservation(command(vx=0.1)), 0.5)
     _times, flags = run(sched, 0.52, 1.02, command(vx=0.1))

@@ -44,7 +44,7 @@ GAIT_SCHEMA: tuple[Param, ...] = (
     Param("start_double_support_duration", 0.3, "s",
           "double support that shifts the weight before the first swing of a start",
           0.02, 5.0),
-    Param("swing_height", 0.02, "m", "apex height of the swing sole above the floor",
+    Param("swing_height", 0.03, "m", "apex height of the swing sole above the floor",
           0.0, 0.1),
     Param("touchdown_speed", 0.0, "m/s", "downward sole speed at nominal touchdown",
           0.0, 1.0),
