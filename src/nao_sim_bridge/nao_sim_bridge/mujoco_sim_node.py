@@ -98,7 +98,11 @@ class MujocoSimNode(Node):
         self._anchor = (time.monotonic(), self.sim.step_count)
         self.video = self._open_video(p)
         self.pub_description.publish(String(data=urdf_text()))
-        self._publish()
+        # Lockstep holds t = 0 until a controller appears and publishes it then, so the
+        # controller has the state of the first tick (see _on_timer).
+        self._t0_pending = self.lockstep and self.params["lockstep_start_wait"] > 0.0
+        if not self._t0_pending:
+            self._publish()
 
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.005, self._on_timer, clock=wall)
@@ -153,6 +157,9 @@ class MujocoSimNode(Node):
                 and start - self._started < self.params["lockstep_start_wait"]):
             self._anchor = (start, self.sim.step_count)
             return
+        if self._t0_pending:
+            self._t0_pending = False
+            self._publish()
         if self.lockstep and controlled:
             while time.monotonic() - start < SLICE and not self._blocked():
                 self._run_period()
