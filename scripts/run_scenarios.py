@@ -8,7 +8,8 @@ Examples:
     python scripts/run_scenarios.py walk_fwd_0.3 --set mpc.w_foothold=2e4 gait.swing_duration=0.25
 
 ``--set`` overrides a parameter of the loop: ``mpc.<MpcConfig field>``, ``gait.<name>``,
-``filter.<name>`` (command filter), ``estimator.<name>``, ``lowlevel.<LowLevelParams field>``.
+``filter.<name>`` (command filter), ``estimator.<name>``, ``lowlevel.<LowLevelParams
+field>``, ``loop.<LoopParams field>`` (e.g. ``loop.schedule_delay=1``).
 """
 
 from __future__ import annotations
@@ -45,7 +46,9 @@ def loop_params(settings: list[str]) -> LoopParams:
     base = LoopParams(sim=SimParams(imu=DEFAULT_IMU_NOISE))
     mpc, low, gait = {}, {}, dict(base.gait)
     filt, est = dict(base.command_filter), dict(base.estimator)
-    targets = {"mpc": mpc, "lowlevel": low, "gait": gait, "filter": filt, "estimator": est}
+    loop: dict = {}
+    targets = {"mpc": mpc, "lowlevel": low, "gait": gait, "filter": filt, "estimator": est,
+               "loop": loop}
     for item in settings:
         key, _, text = item.partition("=")
         group, _, name = key.partition(".")
@@ -54,7 +57,7 @@ def loop_params(settings: list[str]) -> LoopParams:
         targets[group][name] = _value(text)
     sim = replace(base.sim, low_level=replace(base.sim.low_level, **low))
     return replace(base, sim=sim, mpc=replace(base.mpc, **mpc), gait=gait,
-                   command_filter=filt, estimator=est)
+                   command_filter=filt, estimator=est, **loop)
 
 
 def _cell(value) -> str:

@@ -157,11 +157,12 @@ def run_figures(records: Sequence[TickRecord]) -> dict[str, float]:
     """Fall time, joint speeds and MPC status over the whole run."""
     peak = np.array([r.joint_speed_peak[_LEG] for r in records]).max(axis=1)
     solve = np.array([r.solve_time for r in records])
+    known = bool(np.isfinite(solve).any())
     fall = next((r.t for r in records if r.fallen), None)
     return {"fell": fall is not None, "fall_time": fall, "t_end": records[-1].t,
             "joint_speed_p99": float(np.percentile(peak, 99)),
             "joint_speed_max": float(peak.max()),
             "ticks_over_6_4": float(np.mean(peak > JOINT_SPEED_LIMIT)),
-            "solve_ms_median": 1e3 * float(np.median(solve)),
-            "solve_ms_p95": 1e3 * float(np.percentile(solve, 95)),
+            "solve_ms_median": 1e3 * float(np.nanmedian(solve)) if known else float("nan"),
+            "solve_ms_p95": 1e3 * float(np.nanpercentile(solve, 95)) if known else float("nan"),
             "mpc_failures": int(sum(not r.mpc_ok for r in records))}

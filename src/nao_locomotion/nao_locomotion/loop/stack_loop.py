@@ -25,6 +25,7 @@ from nao_locomotion.gait import (
     VelocityCommandFilter,
 )
 from nao_locomotion.loop.mpc_observation import mpc_observation
+from nao_locomotion.loop.schedule_alignment import align_schedule
 from nao_locomotion.model import MOTOR_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
 from nao_locomotion.parameters import validate
@@ -44,6 +45,9 @@ class LoopParams:
     control_period: float = 0.02
     sensor_period: float = 0.002
     use_ground_truth: bool = False
+    #: the MPC uses the schedule of this many ticks earlier (re-aligned to its own tick),
+    #: as a loaded node pipeline may deliver it; 0 = the schedule of the tick itself
+    schedule_delay: int = 0
     sim: SimParams = field(default_factory=SimParams)
     mpc: MpcConfig = field(default_factory=MpcConfig)
     estimator: dict = field(default_factory=lambda: _defaults(ESTIMATOR_SCHEMA))
@@ -121,6 +125,7 @@ class StackLoop:
         for part in (self.sim, self.mpc, self.estimator, self.command_filter, self.gait):
             part.reset()
         self.estimate = None
+        self._schedules = []
         self._feed_estimator()
 
     def _feed_estimator(self) -> None:
@@ -150,6 +155,10 @@ class StackLoop:
         filtered = self.command_filter.step(t)
         contact = tuple(bool(c) for c in est.contact) if est.valid else None
         schedule = self.gait.step(GaitObservation(filtered, contact), t)
+        self._schedules.append(schedule)
+        del self._schedules[:-1 - self.params.schedule_delay]
+        planned = align_schedule(self._schedules[0], t, self.mpc.config.dt,
+                                 self.mpc.config.horizon)
         joints_q = dict(zip(MOTOR_JOINTS, obs.q, strict=True))
         joints_v = dict(zip(MOTOR_JOINTS, obs.v, strict=True))
         if self.params.use_ground_truth:
@@ -159,7 +168,7 @@ class StackLoop:
                     est.angular_velocity_torso)
         q, v = mpc_observation(self.robot, *base, joints_q, joints_v)
         cmd = filtered.command
-        result = self.mpc.step(Observation(q, v), t, schedule, (cmd.vx, cmd.vy, cmd.wz))
+        result = self.mpc.step(Observation(q, v), t, planned, (cmd.vx, cmd.vy, cmd.wz))
         names, pos, vel = result.motor_trajectory()
         ctl = self.sim.controller
         ctl.accept_plan(result.t0, names, result.times - result.t0, pos, vel, [[]] * len(pos), t)
