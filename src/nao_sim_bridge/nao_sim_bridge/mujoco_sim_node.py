@@ -16,6 +16,9 @@ the node logs its real-time factor and overruns every ``stats_period``. Pacing
 ``lockstep``: before advancing past a control tick ``t_k`` it waits for an
 ``/mpc/joint_trajectory`` stamped >= ``t_k`` (at most ``lockstep_timeout`` wall
 seconds), but only while that topic has a publisher; otherwise it runs as fast as it can.
+It also waits for the sole wrench commands of ``t_k`` once their stream answers ticks
+(a wrench came stamped like a plan): advancing on the plan alone ran every period on the
+previous tick's force feed-forward, which made 0.2 m/s walking fall within 3 s.
 """
 
 from __future__ import annotations
@@ -90,6 +93,9 @@ class MujocoSimNode(Node):
         self.create_service(Trigger, "~/reset", self._on_reset)
 
         self.latest_plan_ns = -1
+        self.latest_wrench_ns = dict.fromkeys(WRENCH_CMD_TOPICS, -1)
+        #: per sole: its wrench commands answer ticks (one came stamped like a plan)
+        self.wrench_answers_ticks = dict.fromkeys(WRENCH_CMD_TOPICS, False)
         self.fallen: bool | None = None
         self.wait_start = time.monotonic()
         self._started = self.wait_start
@@ -116,16 +122,36 @@ class MujocoSimNode(Node):
     def _now_ns(self) -> int:
         return self.sim.step_count * self.dt_ns
 
+    def _missing_wrenches(self) -> list[str]:
+        """Soles whose wrench stream answers ticks but has not answered the current one.
+
+        The controller publishes the wrenches right after the plan: advancing on the plan
+        alone would run the period on the previous tick's force feed-forward.
+        """
+        now = self._now_ns()
+        return [sole for sole, topic in WRENCH_CMD_TOPICS.items()
+                if self.wrench_answers_ticks[sole] and self.latest_wrench_ns[sole] < now
+                and self.count_publishers(topic) > 0]
+
+    def _tick_answered(self) -> bool:
+        """The plan of the current tick (and its sole wrenches) are in."""
+        return self.latest_plan_ns >= self._now_ns() and not self._missing_wrenches()
+
     def _blocked(self) -> bool:
-        """Lockstep: at a control tick whose plan has not arrived (and not timed out)."""
+        """Lockstep: at a control tick whose commands have not arrived (and not timed out)."""
         if not self.lockstep or self.sim.step_count % self.control_steps:
             return False
-        if self.latest_plan_ns >= self._now_ns() or self.count_publishers(PLAN_TOPIC) == 0:
+        if self._tick_answered() or self.count_publishers(PLAN_TOPIC) == 0:
             return False
         waited = time.monotonic() - self.wait_start
         if waited > self.params["lockstep_timeout"]:
+            missing = self._missing_wrenches()
+            for sole in missing:  # a stream that stopped answering is not waited for again
+                self.wrench_answers_ticks[sole] = False
+            what = f"sole wrenches {missing}" if self.latest_plan_ns >= self._now_ns() \
+                else "plan"
             self.get_logger().warning(
-                f"lockstep: no plan for t = {self.sim.time:.3f} s after {waited:.2f} s; "
+                f"lockstep: no {what} for t = {self.sim.time:.3f} s after {waited:.2f} s; "
                 "advancing", throttle_duration_sec=THROTTLE)
             return False
         return True
@@ -241,6 +267,10 @@ class MujocoSimNode(Node):
 
     def _on_wrench_cmd(self, sole: str, msg: WrenchStamped) -> None:
         f, t = msg.wrench.force, msg.wrench.torque
+        stamp = stamp_ns(msg.header.stamp)
+        self.latest_wrench_ns[sole] = max(self.latest_wrench_ns[sole], stamp)
+        if stamp == self.latest_plan_ns:
+            self.wrench_answers_ticks[sole] = True
         try:
             warnings = self.sim.controller.accept_wrench(
                 sole, msg.header.frame_id, stamp_to_seconds(msg.header.stamp),
@@ -248,9 +278,11 @@ class MujocoSimNode(Node):
         except CommandError as exc:
             self.get_logger().warning(f"{sole} wrench command refused: {exc}",
                                       throttle_duration_sec=THROTTLE)
-            return
-        for warning in warnings:
-            self.get_logger().warning(warning, throttle_duration_sec=THROTTLE)
+        else:
+            for warning in warnings:
+                self.get_logger().warning(warning, throttle_duration_sec=THROTTLE)
+        if self.lockstep and self._tick_answered():
+            self._run_period()
 
     def _on_push(self, msg: WrenchStamped) -> None:
         if msg.header.frame_id not in ("", "world"):
