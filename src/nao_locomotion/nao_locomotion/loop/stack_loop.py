@@ -48,6 +48,9 @@ class LoopParams:
     #: the MPC uses the schedule of this many ticks earlier (re-aligned to its own tick),
     #: as a loaded node pipeline may deliver it; 0 = the schedule of the tick itself
     schedule_delay: int = 0
+    #: the low level gets the sole wrenches of this many ticks earlier (with the plan of
+    #: the tick itself), as a simulator that advances on the plan's arrival alone does
+    wrench_delay: int = 0
     sim: SimParams = field(default_factory=SimParams)
     mpc: MpcConfig = field(default_factory=MpcConfig)
     estimator: dict = field(default_factory=lambda: _defaults(ESTIMATOR_SCHEMA))
@@ -126,6 +129,7 @@ class StackLoop:
             part.reset()
         self.estimate = None
         self._schedules = []
+        self._wrenches = []
         self._feed_estimator()
 
     def _feed_estimator(self) -> None:
@@ -172,8 +176,11 @@ class StackLoop:
         names, pos, vel = result.motor_trajectory()
         ctl = self.sim.controller
         ctl.accept_plan(result.t0, names, result.times - result.t0, pos, vel, [[]] * len(pos), t)
+        self._wrenches.append((result.t0, result.sole_wrenches[0].copy()))
+        del self._wrenches[:-1 - self.params.wrench_delay]
+        stamp, wrenches = self._wrenches[0]
         for i, sole in enumerate(SOLE_FRAMES):
-            ctl.accept_wrench(sole, sole, result.t0, result.sole_wrenches[0, i], t)
+            ctl.accept_wrench(sole, sole, stamp, wrenches[i], t)
         return TickRecord(
             t=t, command=(cmd.vx, cmd.vy, cmd.wz), true_position=obs.base_pos.copy(),
             true_velocity_world=_rotation(obs.base_quat_xyzw) @ obs.base_lin_vel,
