@@ -188,7 +188,9 @@ class CentroidalMpcNode(Node):
         self.get_logger().warning(
             f"no state estimate for {now - self._estimate[0]:.2f} s: commanding the standing "
             "pose", throttle_duration_sec=THROTTLE)
-        self._safe_stance(now, "stale estimate")
+        # Stamped at the last estimate, not the clock: the simulator refuses plans older
+        # than the one it has, so a clock stamp would lock out the next real ticks.
+        self._safe_stance(self._estimate[0], "stale estimate")
 
     def _tick(self, t: float, seen: float) -> None:
         p = self.params
