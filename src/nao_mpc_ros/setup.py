@@ -32,7 +32,8 @@ setup(
             "recorder = nao_mpc_ros.recorder_node:main",
             "player = nao_mpc_ros.player_node:main",
             "report = nao_mpc_ros.report:main",
-            "bringup = nao_mpc_ros.bringup:main"
+            "bringup = nao_mpc_ros.bringup:main",
+            "scenario_driver = nao_mpc_ros.scenario_driver:main"
         ],
     },
 )
