@@ -32,3 +32,5 @@ state_estimator:
     sync_tolerance: 0.0005
     # a sensor stream silent this long is reported stale [s (wall)]
     stale_timeout: 1.0
+    # history per sensor subscription: deep in lockstep (the simulator sends a control period in one burst); shallow in real time, so a node that falls behind drops old samples instead of fusing a growing backlog [messages]
+    sensor_queue_depth: 500

@@ -71,8 +71,12 @@ def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
         args += ["-p", f"pacing:={'lockstep' if lockstep else 'realtime'}"]
     else:
         args += ["-p", "use_sim_time:=true"]
+    # Real time: plan over the expected solve time, and let a lagging estimator drop old
+    # samples rather than fuse a backlog (lockstep needs neither: the simulator waits).
     if name == "centroidal_mpc" and not lockstep:
         args += ["-p", "compensate_latency:=true"]
+    if name == "state_estimator" and not lockstep:
+        args += ["-p", "sensor_queue_depth:=5"]
     return ProcessSpec(name, [executable_path(package, name), *args, *extra])
 
 

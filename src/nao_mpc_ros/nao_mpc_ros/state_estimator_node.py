@@ -58,13 +58,13 @@ NODE_SCHEMA: tuple[Param, ...] = (
           "largest stamp difference between the messages of one sample", 0.0, 0.1),
     Param("stale_timeout", 1.0, "s (wall)",
           "a sensor stream silent this long is reported stale", 0.01, 60.0),
+    Param("sensor_queue_depth", 500, "messages",
+          "history per sensor subscription: deep in lockstep (the simulator sends a control "
+          "period in one burst); shallow in real time, so a node that falls behind drops old "
+          "samples instead of fusing a growing backlog", 1, 10000),
 )
 STREAMS = ("joint_states", "imu", "l_foot", "r_foot")
 THROTTLE = 2.0
-#: The sensor profile with a deeper queue: the simulator sends a control period's
-#: samples in one burst, and a late sample is still worth fusing.
-SENSOR_IN = QoSProfile(depth=max(200, qos.SENSOR.depth), reliability=qos.SENSOR.reliability,
-                       history=qos.SENSOR.history)
 
 
 def _block(cov: np.ndarray | None) -> np.ndarray:
@@ -87,13 +87,15 @@ class StateEstimatorNode(Node):
         self.odom_pub = self.create_publisher(Odometry, "/state_estimate/odom", qos.SENSOR)
         self.contact_pub = self.create_publisher(JointState, "/state_estimate/contacts",
                                                  qos.SENSOR)
+        sensor_in = QoSProfile(depth=self.params["sensor_queue_depth"],
+                               reliability=qos.SENSOR.reliability, history=qos.SENSOR.history)
         self.create_subscription(JointState, "/joint_states",
-                                 lambda m: self._on("joint_states", m), SENSOR_IN)
-        self.create_subscription(Imu, "/imu", lambda m: self._on("imu", m), SENSOR_IN)
+                                 lambda m: self._on("joint_states", m), sensor_in)
+        self.create_subscription(Imu, "/imu", lambda m: self._on("imu", m), sensor_in)
         self.create_subscription(WrenchStamped, "/l_foot/wrench",
-                                 lambda m: self._on("l_foot", m), SENSOR_IN)
+                                 lambda m: self._on("l_foot", m), sensor_in)
         self.create_subscription(WrenchStamped, "/r_foot/wrench",
-                                 lambda m: self._on("r_foot", m), SENSOR_IN)
+                                 lambda m: self._on("r_foot", m), sensor_in)
         self._received = dict.fromkeys(STREAMS)
         self._started = time.monotonic()
         self._dropped_reported = 0
