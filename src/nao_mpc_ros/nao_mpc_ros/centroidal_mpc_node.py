@@ -96,6 +96,7 @@ class CentroidalMpcNode(Node):
                             for f in CORNER_FRAMES[s]]
         self._standing = self.mpc.standing_configuration()
         self._standing_wrench = self._even_split_wrench()
+        self._warm_up()
         self._estimate = None
         self._estimate_received = -np.inf
         self._joints = None
@@ -272,6 +273,17 @@ class CentroidalMpcNode(Node):
                             strict=True):
             pub.publish(msg)
         self.pub_diag.publish(mpc_messages.diagnostics(stamp, level, reason, self.stats))
+
+    def _warm_up(self) -> None:
+        """Solve a few standing ticks before the first real one, then forget them: the
+        first solves of a process are several times slower, and in real time a slow
+        first tick leaves the robot on a stale plan."""
+        cfg = self.mpc.config
+        v = np.zeros(self.robot.nv)
+        for k in range(5):
+            self.mpc.step(Observation(self._standing, v), k * cfg.dt,
+                          ContactSchedule.standing(k * cfg.dt, cfg.dt, cfg.horizon))
+        self.mpc.reset()
 
     def _even_split_wrench(self) -> np.ndarray:
         """(2, 6) sole wrenches carrying half the weight each at the sole's corner
