@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import json
 import os
+import pathlib
+import runpy
 import subprocess
 import sys
 import time
@@ -44,8 +46,10 @@ BASELINE = "full_casadi_robust"
 
 def run_variant(overrides: dict, ticks: int) -> dict:
     """One closed-loop run in this process; figures of one repeat."""
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    from bench_mpc import observation_from_state, plant_step, walking_schedule
+    # The walking plant and schedule of bench_mpc.py, loaded from its file.
+    bench_mpc = runpy.run_path(str(pathlib.Path(__file__).with_name("bench_mpc.py")))
+    observation_from_state = bench_mpc["observation_from_state"]
+    plant_step, walking_schedule = bench_mpc["plant_step"], bench_mpc["walking_schedule"]
 
     from nao_locomotion.mpc import CentroidalMPC, MpcConfig
     from nao_locomotion.mpc.structured_qp import StructuredQp
