@@ -54,7 +54,8 @@ from nao_ros_common.runner import run_node
 THROTTLE = 2.0
 EPS = 1e-6
 
-NODE_SCHEMA: tuple[Param, ...] = (
+#: The node's own parameters; NODE_SCHEMA adds the MPC problem's (``mpc_schema()``).
+TICK_SCHEMA: tuple[Param, ...] = (
     Param("control_period", 0.02, "s", "MPC tick period on the clock in use", 0.005, 0.5),
     Param("estimate_timeout", 0.1, "s",
           "no estimate for this long (clock in use) commands the standing pose", 0.001, 10.0),
@@ -72,9 +73,8 @@ NODE_SCHEMA: tuple[Param, ...] = (
     Param("compensate_latency", False, "",
           "plan from the state predicted over the expected solve time (real-time runs; "
           "off in lockstep, where the simulator waits for the plan)"),
-    *mpc_schema(),
 )
-_NODE_ONLY = {p.name for p in NODE_SCHEMA[:8]}
+NODE_SCHEMA: tuple[Param, ...] = (*TICK_SCHEMA, *mpc_schema())
 #: Latest-only inputs: a tick always uses the newest estimate, never a queued old one.
 LATEST = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                     history=HistoryPolicy.KEEP_LAST)
@@ -89,7 +89,8 @@ class CentroidalMpcNode(Node):
     def __init__(self):
         super().__init__("centroidal_mpc")
         self.params = p = declare_schema(self, NODE_SCHEMA)
-        config = config_from_parameters({k: v for k, v in p.items() if k not in _NODE_ONLY})
+        tick_params = {q.name for q in TICK_SCHEMA}
+        config = config_from_parameters({k: v for k, v in p.items() if k not in tick_params})
         self.mpc = CentroidalMPC(config)
         self.robot = self.mpc.robot
         self._corner_ids = [self.mpc.model.getFrameId(f) for s in SOLE_FRAMES

@@ -16,7 +16,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from nao_locomotion.estimation import ESTIMATOR_SCHEMA, EstimatorObservation, StateEstimator
+from nao_locomotion.estimation import (
+    ESTIMATOR_SCHEMA,
+    EstimatorObservation,
+    StateEstimator,
+    rotation_from_quaternion,
+)
 from nao_locomotion.gait import (
     COMMAND_FILTER_SCHEMA,
     GAIT_SCHEMA,
@@ -98,14 +103,6 @@ def _yaw(quat_xyzw: np.ndarray) -> float:
     return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
 
 
-def _rotation(quat_xyzw: np.ndarray) -> np.ndarray:
-    x, y, z, w = quat_xyzw
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
 class StackLoop:
     """Simulator + estimator + gait scheduler + MPC, stepped one control tick at a time."""
 
@@ -183,7 +180,7 @@ class StackLoop:
             ctl.accept_wrench(sole, sole, stamp, wrenches[i], t)
         return TickRecord(
             t=t, command=(cmd.vx, cmd.vy, cmd.wz), true_position=obs.base_pos.copy(),
-            true_velocity_world=_rotation(obs.base_quat_xyzw) @ obs.base_lin_vel,
+            true_velocity_world=rotation_from_quaternion(obs.base_quat_xyzw) @ obs.base_lin_vel,
             true_yaw=_yaw(obs.base_quat_xyzw), true_orientation=obs.base_quat_xyzw.copy(),
             true_sole_position=np.array([self.sim.data.site_xpos[i] for i in self._soles]),
             true_sole_yaw=np.array([np.arctan2(self.sim.data.site_xmat[i][3],

@@ -64,6 +64,7 @@ class RobotModel:
         self.q_index = {n: model.joints[model.getJointId(n)].idx_q for n in self.joint_names}
         self.v_index = {n: model.joints[model.getJointId(n)].idx_v for n in self.joint_names}
         self.mass = float(sum(inertia.mass for inertia in model.inertias))
+        self._nominal_q = self._standing_configuration()
 
     @property
     def nq(self) -> int:
@@ -94,8 +95,11 @@ class RobotModel:
         """Standing configuration q (nq,): nominal joints, soles flat on z = 0.
 
         The base sits above the midpoint of the soles, level, at the height that puts
-        the lower sole on the floor.
+        the lower sole on the floor. A fresh copy each call (computed once).
         """
+        return self._nominal_q.copy()
+
+    def _standing_configuration(self) -> np.ndarray:
         q = pin.neutral(self.model)
         for name, angle in NOMINAL_JOINT_ANGLES.items():
             q[self.q_index[name]] = angle
