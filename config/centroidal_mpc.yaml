@@ -18,61 +18,61 @@ centroidal_mpc:
     fall_tilt: 0.8
     # plan from the state predicted over the expected solve time (real-time runs; off in lockstep, where the simulator waits for the plan)
     compensate_latency: false
-    # centroidal MPC horizon
+    # number of intervals N of the prediction horizon [nodes]
     horizon: 25
-    # centroidal MPC dt [s]
+    # spacing of the horizon nodes [s]
     dt: 0.02
-    # centroidal MPC joints
+    # joints the MPC moves; the others hold their nominal angle [URDF joint names]
     joints: ['LHipYawPitch', 'LHipRoll', 'LHipPitch', 'LKneePitch', 'LAnklePitch', 'LAnkleRoll', 'RHipYawPitch', 'RHipRoll', 'RHipPitch', 'RKneePitch', 'RAnklePitch', 'RAnkleRoll']
-    # centroidal MPC friction
+    # friction coefficient μ of the sole-floor contact [dimensionless]
     friction: 0.5
-    # centroidal MPC friction_edges
+    # edges of the inner friction pyramid per corner (3: triangle, inscribed μ/2, fewer QP variables; 4: square |F_x|, |F_y| <= μ/√2 F_z) [edges]
     friction_edges: 3
-    # centroidal MPC semi_implicit
+    # integrate q from the velocity of the next momentum h⁺ instead of the spec's explicit Euler step
     semi_implicit: false
-    # centroidal MPC swing_z_gain
+    # swing sole height feedback K in v_z + K (z - z_ref) = v_z_ref (0 = the spec's v_z = v_z_ref) [1/s]
     swing_z_gain: 20.0
-    # centroidal MPC w_linear_momentum
+    # weight of the linear momentum to m times the command [(kg m/s)^-2]
     w_linear_momentum: 10.0
-    # centroidal MPC w_angular_momentum
+    # weight of the angular momentum about the CoM to (0, 0, I_zz wz) [(kg m^2/s)^-2]
     w_angular_momentum: 100.0
-    # centroidal MPC w_com_xy
+    # weight of the CoM x/y to its reference path [m^-2]
     w_com_xy: 200.0
-    # centroidal MPC w_base_height
+    # weight of the base height to its nominal [m^-2]
     w_base_height: 200.0
-    # centroidal MPC w_base_orientation
+    # weight of the base orientation to level at the reference heading [rad^-2]
     w_base_orientation: 200.0
-    # centroidal MPC w_joint
+    # weight of the joint angles to the standing pose [rad^-2]
     w_joint: 5.0
-    # centroidal MPC w_hip_coupling
+    # weight of LHipYawPitch - RHipYawPitch (NAO drives both with one motor) [rad^-2]
     w_hip_coupling: 10000.0
-    # centroidal MPC w_joint_velocity
+    # weight of the joint velocities to zero [(rad/s)^-2]
     w_joint_velocity: 0.01
-    # centroidal MPC w_force
+    # weight of each corner force to the even split of m g [N^-2]
     w_force: 0.001
-    # centroidal MPC w_foothold
+    # weight of a swing sole's x/y to its foothold (late swing and touchdown) [m^-2]
     w_foothold: 10000.0
-    # centroidal MPC w_foot_yaw
+    # weight of a swing sole's yaw to its target [rad^-2]
     w_foot_yaw: 100.0
-    # centroidal MPC terminal_factor
+    # terminal cost = this factor times the stage state cost [dimensionless]
     terminal_factor: 10.0
-    # centroidal MPC foothold_window
+    # swing progress (0 lift-off .. 1 touchdown) from which the foothold cost applies [dimensionless]
     foothold_window: 0.6
-    # centroidal MPC stance_width
+    # nominal lateral distance between the sole centres [m]
     stance_width: 0.1
-    # centroidal MPC capture_gain
+    # capture-point feedback gain of the foothold (1 = full) [dimensionless]
     capture_gain: 1.0
-    # centroidal MPC com_reference_slack
+    # the CoM reference is kept within this of the estimate [m]
     com_reference_slack: 0.03
-    # planned joint speeds stay within this fraction of the URDF limits
+    # planned joint speeds stay within this fraction of the URDF limits (headroom for the low level's feedback) [dimensionless]
     joint_velocity_fraction: 1.0
-    # centroidal MPC qp_max_iter
+    # interior-point iteration cap per QP [iterations]
     qp_max_iter: 50
-    # centroidal MPC qp_tol
+    # HPIPM's absolute tolerance on the stationarity, equality, inequality and complementarity residuals [SI units of each residual]
     qp_tol: 1.0e-06
-    # centroidal MPC bound_inf
+    # a QP bound at or beyond ± this is absent (stands for infinity) [SI unit of each bound]
     bound_inf: 10000.0
-    # centroidal MPC qp_solver
+    # QP of each Gauss-Newton step: eliminated = stage equality rows eliminated, HPIPM C API; structured = full OCP QP via CasADi's HPIPM
     qp_solver: eliminated
-    # centroidal MPC qp_mode
+    # HPIPM preset, fastest to most robust: speed_abs, speed, balance, robust
     qp_mode: balance

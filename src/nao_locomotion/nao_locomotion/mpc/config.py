@@ -2,55 +2,80 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 from nao_locomotion.model import LEG_JOINTS
 from nao_locomotion.parameters import Param, validate
+
+ONE = "dimensionless"  #: unit of pure numbers
+
+
+def _p(default, unit: str, description: str):
+    """A config field with the unit and description its schema parameter carries."""
+    return field(default=default, metadata={"unit": unit, "description": description})
 
 
 @dataclass(frozen=True)
 class MpcConfig:
     """Problem size, physics options, cost weights and solver settings.
 
-    Weights multiply squared residuals (cost = Σ w r²) in the residual's unit.
+    Weights multiply squared residuals (cost = Σ w r², dimensionless), so a weight's unit
+    is the inverse square of its residual's. Each field's unit and meaning are in its
+    metadata (``unit``, ``description``), the text of :func:`mpc_schema`.
     """
 
-    horizon: int = 25  #: number of intervals N
-    dt: float = 0.02  #: node spacing (s)
-    joints: tuple[str, ...] = LEG_JOINTS  #: joints the MPC moves; the rest hold nominal
-    friction: float = 0.5  #: μ of the friction cone
-    #: edges of the inner friction pyramid per corner, on the cone (3: triangle, fewer QP
-    #: variables, inscribed μ/2; 4: square |F_x|, |F_y| ≤ μ/√2 F_z)
-    friction_edges: int = 3
-    semi_implicit: bool = False  #: q⁺ from v(h⁺) instead of the spec's explicit Euler
-    swing_z_gain: float = 20.0  #: swing foot height feedback in v_z (1/s), 0 = the spec's v_z = ref
-    w_linear_momentum: float = 10.0  #: (kg m/s)⁻²
-    w_angular_momentum: float = 100.0  #: (kg m²/s)⁻²
-    w_com_xy: float = 200.0  #: CoM x/y tracking of the reference (m⁻²)
-    w_base_height: float = 200.0  #: m⁻²
-    w_base_orientation: float = 200.0  #: rad⁻²
-    w_joint: float = 5.0  #: joint posture to nominal (rad⁻²)
-    w_hip_coupling: float = 1.0e4  #: LHipYawPitch − RHipYawPitch, one motor (rad⁻²)
-    w_joint_velocity: float = 0.01  #: (rad/s)⁻²
-    w_force: float = 1.0e-3  #: corner force to the even weight split (N⁻²)
-    w_foothold: float = 1.0e4  #: swing foot x/y to its foothold, late swing (m⁻²)
-    w_foot_yaw: float = 100.0  #: swing foot yaw to its target, late swing (rad⁻²)
-    terminal_factor: float = 10.0  #: terminal cost = factor × stage state cost
-    foothold_window: float = 0.6  #: swing progress from which the foothold cost applies
-    stance_width: float = 0.10  #: nominal distance between the sole centres (m)
-    capture_gain: float = 1.0  #: capture-point feedback of the foothold (1 = full)
-    com_reference_slack: float = 0.03  #: CoM reference kept within this of the estimate (m)
-    #: planned joint speeds stay within this fraction of the URDF limits (headroom for the
-    #: low level's feedback, which adds to the planned speed)
-    joint_velocity_fraction: float = 1.0
-    qp_max_iter: int = 50  #: interior-point iteration cap per QP
-    qp_tol: float = 1.0e-6  #: QP residual tolerance
-    bound_inf: float = 1.0e4  #: stands for an infinite bound in the QP
-    #: QP of each Gauss-Newton step: "eliminated" = stage equality rows eliminated, HPIPM's
-    #: C API (same solution, ~3x faster); "structured" = the full OCP QP via CasADi's HPIPM
-    qp_solver: str = "eliminated"
-    #: HPIPM preset ("speed_abs", "speed", "balance", "robust")
-    qp_mode: str = "balance"
+    horizon: int = _p(25, "nodes", "number of intervals N of the prediction horizon")
+    dt: float = _p(0.02, "s", "spacing of the horizon nodes")
+    joints: tuple[str, ...] = _p(LEG_JOINTS, "URDF joint names",
+                                 "joints the MPC moves; the others hold their nominal angle")
+    friction: float = _p(0.5, ONE, "friction coefficient μ of the sole-floor contact")
+    friction_edges: int = _p(3, "edges", "edges of the inner friction pyramid per corner "
+                             "(3: triangle, inscribed μ/2, fewer QP variables; 4: square "
+                             "|F_x|, |F_y| <= μ/√2 F_z)")
+    semi_implicit: bool = _p(False, "", "integrate q from the velocity of the next momentum "
+                             "h⁺ instead of the spec's explicit Euler step")
+    swing_z_gain: float = _p(20.0, "1/s", "swing sole height feedback K in v_z + K (z - "
+                             "z_ref) = v_z_ref (0 = the spec's v_z = v_z_ref)")
+    w_linear_momentum: float = _p(10.0, "(kg m/s)^-2",
+                                  "weight of the linear momentum to m times the command")
+    w_angular_momentum: float = _p(100.0, "(kg m^2/s)^-2", "weight of the angular "
+                                   "momentum about the CoM to (0, 0, I_zz wz)")
+    w_com_xy: float = _p(200.0, "m^-2", "weight of the CoM x/y to its reference path")
+    w_base_height: float = _p(200.0, "m^-2", "weight of the base height to its nominal")
+    w_base_orientation: float = _p(200.0, "rad^-2", "weight of the base orientation to "
+                                   "level at the reference heading")
+    w_joint: float = _p(5.0, "rad^-2", "weight of the joint angles to the standing pose")
+    w_hip_coupling: float = _p(1.0e4, "rad^-2", "weight of LHipYawPitch - RHipYawPitch "
+                               "(NAO drives both with one motor)")
+    w_joint_velocity: float = _p(0.01, "(rad/s)^-2", "weight of the joint velocities to zero")
+    w_force: float = _p(1.0e-3, "N^-2",
+                        "weight of each corner force to the even split of m g")
+    w_foothold: float = _p(1.0e4, "m^-2", "weight of a swing sole's x/y to its foothold "
+                           "(late swing and touchdown)")
+    w_foot_yaw: float = _p(100.0, "rad^-2", "weight of a swing sole's yaw to its target")
+    terminal_factor: float = _p(10.0, ONE, "terminal cost = this factor times the stage "
+                                "state cost")
+    foothold_window: float = _p(0.6, ONE, "swing progress (0 lift-off .. 1 touchdown) from "
+                                "which the foothold cost applies")
+    stance_width: float = _p(0.10, "m", "nominal lateral distance between the sole centres")
+    capture_gain: float = _p(1.0, ONE, "capture-point feedback gain of the foothold (1 = "
+                             "full)")
+    com_reference_slack: float = _p(0.03, "m",
+                                    "the CoM reference is kept within this of the estimate")
+    joint_velocity_fraction: float = _p(1.0, ONE, "planned joint speeds stay within this "
+                                        "fraction of the URDF limits (headroom for the low "
+                                        "level's feedback)")
+    qp_max_iter: int = _p(50, "iterations", "interior-point iteration cap per QP")
+    qp_tol: float = _p(1.0e-6, "SI units of each residual", "HPIPM's absolute tolerance "
+                       "on the stationarity, equality, inequality and complementarity "
+                       "residuals")
+    bound_inf: float = _p(1.0e4, "SI unit of each bound", "a QP bound at or beyond ± this "
+                          "is absent (stands for infinity)")
+    qp_solver: str = _p("eliminated", "", "QP of each Gauss-Newton step: eliminated = "
+                        "stage equality rows eliminated, HPIPM C API; structured = full OCP QP "
+                        "via CasADi's HPIPM")
+    qp_mode: str = _p("balance", "", "HPIPM preset, fastest to most robust: speed_abs, "
+                      "speed, balance, robust")
 
 
 CHOICES = {"qp_solver": ("structured", "eliminated"),
@@ -73,9 +98,8 @@ def mpc_schema() -> tuple[Param, ...]:
         if isinstance(value, tuple):
             value = list(value)
         low, high = ranges.get(f.name, (0.0, 1e8) if isinstance(value, float) else (None, None))
-        unit = "s" if f.name == "dt" else ""
-        params.append(Param(f.name, value, unit, f"centroidal MPC {f.name}", low, high,
-                            CHOICES.get(f.name)))
+        params.append(Param(f.name, value, f.metadata["unit"], f.metadata["description"],
+                            low, high, CHOICES.get(f.name)))
     return tuple(params)
 
 
