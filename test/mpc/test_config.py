@@ -9,7 +9,8 @@ from nao_locomotion.mpc.config import MpcConfig, config_from_parameters, mpc_sch
 
 def test_every_number_has_a_unit_and_every_field_a_description():
     for param in mpc_schema():
-        assert param.description and param.name not in param.description
+        # More than a label: a sentence of its own beside the name.
+        assert len(param.description.replace(param.name, "").split()) >= 3, param.name
         if param.kind in (int, float):
             assert param.unit, param.name
 
