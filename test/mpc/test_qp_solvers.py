@@ -6,7 +6,7 @@ from schedules import single_step
 
 from nao_locomotion.model import load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
-from nao_locomotion.mpc.eliminated_qp import EliminatedQp
+from nao_locomotion.mpc.eliminated_qp import EliminatedQp, equality_factors
 from nao_locomotion.mpc.hpipm_library import HASWELL_DIR, casadi_dir, haswell_available
 from nao_locomotion.mpc.hpipm_ocp import HpipmOcpSolver
 from nao_locomotion.mpc.structured_qp import StructuredQp
@@ -87,3 +87,26 @@ def test_avx2_and_generic_hpipm_builds_agree_in_one_process(qps):
         fast, generic = (b.solve_stages(*args) for b in builds)
         assert fast.success and generic.success
         np.testing.assert_allclose(fast.dx, generic.dx, atol=1e-7)
+
+
+def test_equality_factors_match_the_svd_and_fall_back_on_rank_loss():
+    rng = np.random.default_rng(1)
+    full = rng.normal(size=(6, 9, 12))
+    deficient = full.copy()
+    deficient[2, 8] = deficient[2, 0] - 2.0 * deficient[2, 3]  # one stage loses a row
+    for De in (full, deficient):
+        parts = list(equality_factors(De, 1e-9))
+        covered = np.zeros(len(De), int)
+        for sel, (P, V0, left) in parts:
+            covered += sel
+            A = De[sel]
+            np.testing.assert_allclose(P, np.linalg.pinv(A, rcond=1e-9), atol=1e-10)
+            rank = V0.shape[1] - V0.shape[2]
+            assert rank == np.linalg.matrix_rank(A[0]) and left.shape[1] == A.shape[1] - rank
+            np.testing.assert_allclose(A @ V0, 0.0, atol=1e-12)  # null space, orthonormal
+            np.testing.assert_allclose(np.swapaxes(V0, 1, 2) @ V0,
+                                       np.broadcast_to(np.eye(V0.shape[2]), V0.shape[:1]
+                                                       + (V0.shape[2],) * 2), atol=1e-12)
+            np.testing.assert_allclose(left @ A, 0.0, atol=1e-12)  # rows no input reaches
+        np.testing.assert_array_equal(covered, 1)
+    assert len(list(equality_factors(deficient, 1e-9))) == 2  # ranks 9 and 8 apart

@@ -40,6 +40,46 @@ def _tr(M):
     return np.swapaxes(M, 1, 2)
 
 
+def equality_factors(De, rank_tol):
+    """Split a batch of equality blocks by rank and factor each part for the elimination.
+
+    ``De`` (G, ne, nJ): per stage, equality rows on the nJ inputs they touch. Yields
+    ``(selection, (P, V0, left))`` with P (g, nJ, ne) the pseudo-inverse (None if nJ = 0),
+    V0 (g, nJ, nJ − r) an orthonormal null-space basis and ``left`` (g, ne − r, ne) the row
+    combinations the inputs cannot reach, r the numerical rank (singular values above
+    ``rank_tol`` times the largest). A batch of full row rank takes a QR factorisation of
+    Deᵀ = Q₁ R₁ (P = Q₁ R₁⁻ᵀ, V0 = Q₂), a few times cheaper than the SVD; it is used only
+    where ‖R₁‖_F ‖R₁⁻¹‖_F, a bound on the condition number, certifies that the SVD would
+    find full rank. Otherwise the SVD decides, as it would have.
+    """
+    G, ne, nJ = De.shape
+    everything = np.ones(G, bool)
+    if nJ == 0:
+        yield everything, (None, np.zeros((G, 0, 0)), np.broadcast_to(np.eye(ne), (G, ne, ne)))
+        return
+    if 0 < ne <= nJ:
+        Q, R = np.linalg.qr(_tr(De), mode="complete")
+        R1 = R[:, :ne]
+        with np.errstate(all="ignore"):
+            try:
+                R1_inv = np.linalg.inv(R1)
+            except np.linalg.LinAlgError:
+                R1_inv = None
+        if R1_inv is not None and np.all(np.isfinite(R1_inv)):
+            bound = np.linalg.norm(R1, axis=(1, 2)) * np.linalg.norm(R1_inv, axis=(1, 2))
+            if np.all(bound * rank_tol < 1.0):
+                yield everything, (Q[:, :, :ne] @ _tr(R1_inv), Q[:, :, ne:],
+                                   np.zeros((G, 0, ne)))
+                return
+    U_, s, Vt = np.linalg.svd(De, full_matrices=True)
+    ranks = np.sum(s > rank_tol * s[:, :1], axis=1)
+    for rank in np.unique(ranks):
+        sel = ranks == rank
+        u, sv, vt = U_[sel], s[sel], Vt[sel]
+        P = _tr(vt[:, :rank]) @ (_tr(u[:, :, :rank]) / sv[:, :rank, None])
+        yield sel, (P, _tr(vt[:, rank:]), _tr(u[:, :, rank:]))
+
+
 class EliminatedQp:
     """QP of horizon N with stage sizes (ndx, nu, ng), stage equalities eliminated.
 
@@ -94,17 +134,12 @@ class EliminatedQp:
                 (fixed, eq, ineq, bounded, input_rows & bounded)):
             De = blocks["D"][ks][:, eq_k]
             touched = ~fixed_k & (np.abs(De).max(axis=(0, 1), initial=0.0) > 0)
-            svd = np.linalg.svd(De[:, :, touched], full_matrices=True) if touched.any() else None
-            ranks = (np.sum(svd[1] > self.rank_tol * svd[1][:, :1], axis=1) if svd is not None
-                     else np.zeros(len(ks), int))
-            for rank in np.unique(ranks):
-                sel = ranks == rank
-                part = None if svd is None else tuple(a[sel] for a in svd)
-                self._reduce_group(ks[sel], int(rank), part, blocks, lu, uu, lo, hi, fixed_k,
-                                   eq_k, ineq_k, bounded_k, rows_k, touched, data, dims, maps)
+            for sel, factors in equality_factors(De[:, :, touched], self.rank_tol):
+                self._reduce_group(ks[sel], factors, blocks, lu, uu, lo, hi, fixed_k, eq_k,
+                                   ineq_k, bounded_k, rows_k, touched, data, dims, maps)
         return data, dims, maps
 
-    def _reduce_group(self, ks, rank, svd, blocks, lu, uu, lo, hi, fixed, eq, ineq, bounded,
+    def _reduce_group(self, ks, factors, blocks, lu, uu, lo, hi, fixed, eq, ineq, bounded,
                       input_rows, touched, data, dims, maps):
         G, nu, ndx = len(ks), self.nu, self.ndx
         B, b, C, D = blocks["B"][ks], blocks["b"][ks], blocks["C"][ks], blocks["D"][ks]
@@ -115,15 +150,10 @@ class EliminatedQp:
         de = lo[:, eq] - _mv(De, t)
         J, K = np.flatnonzero(touched), np.flatnonzero(~fixed & ~touched)
         M = np.zeros((G, nu, ndx))
-        if svd is not None:
-            U_, s, Vt = svd
-            P = _tr(Vt[:, :rank]) @ (_tr(U_[:, :, :rank]) / s[:, :rank, None])
+        P, V0, left = factors
+        if P is not None:
             M[:, J] = -P @ Ce
             t[:, J] = _mv(P, de)
-            V0, left = _tr(Vt[:, rank:]), _tr(U_[:, :, rank:])
-        else:
-            ne = de.shape[1]
-            V0, left = np.zeros((G, 0, 0)), np.broadcast_to(np.eye(ne), (G, ne, ne))
         nw = V0.shape[2]
         nv = nw + len(K)
         T = np.zeros((G, nu, nv))
@@ -144,30 +174,31 @@ class EliminatedQp:
             rows.append((np.zeros((G, 0, ndx)), np.zeros((G, 0, nv)), np.zeros((G, 0)),
                          np.zeros((G, 0))))
         Cg, Dg, lg, ug = (np.concatenate([r[i] for r in rows], axis=1) for i in range(4))
-        RM = R @ M
-        Rt = _mv(R, t) + qu
         Tt = _tr(T)
+        RMS = R @ M + S  # ∂²/∂u∂x of the stage cost after δu = M δx + T v + t
+        Rt = _mv(R, t) + qu
         add = data.setdefault
-        has_x = ks != 0  # node 0 is the pinned estimate: no state variable
-        if has_x.any():
-            kx, Mx, Sx = ks[has_x], M[has_x], S[has_x]
+        # Node 0 is the pinned estimate (no state variable); stages come sorted.
+        first = 1 if ks[0] == 0 else 0
+        x = slice(first, None)
+        if first < G:
+            kx, Mx, Sx = ks[x], M[x], S[x]
             Mt = _tr(Mx)
-            add("Q", []).append((kx, blocks["Q"][kx] + Mt @ RM[has_x] + Mt @ Sx + _tr(Sx) @ Mx))
-            add("q", []).append((kx, blocks["qx"][kx] + _mv(Mt, Rt[has_x])
-                                 + _mv(_tr(Sx), t[has_x])))
-            add("S", []).append((kx, Tt[has_x] @ (RM[has_x] + Sx)))
-            add("A", []).append((kx, blocks["A"][kx] + B[has_x] @ Mx))
-            add("C", []).append((kx, Cg[has_x]))
-            add("D", []).append((kx, Dg[has_x]))
-            add("lg", []).append((kx, lg[has_x]))
-            add("ug", []).append((kx, ug[has_x]))
+            MtRMS = Mt @ RMS[x]
+            add("Q", []).append((kx, blocks["Q"][kx] + MtRMS + _tr(Mt @ Sx)))
+            add("q", []).append((kx, blocks["qx"][kx] + _mv(Mt, Rt[x]) + _mv(_tr(Sx), t[x])))
+            add("S", []).append((kx, Tt[x] @ RMS[x]))
+            add("A", []).append((kx, blocks["A"][kx] + B[x] @ Mx))
+            add("C", []).append((kx, Cg[x]))
+            add("D", []).append((kx, Dg[x]))
+            add("lg", []).append((kx, lg[x]))
+            add("ug", []).append((kx, ug[x]))
             dims["nx"][kx], dims["ng"][kx] = ndx, Dg.shape[1]
-        if not has_x.all():  # node 0: rows on its fixed state alone are met or dropped
-            i = int(np.flatnonzero(~has_x)[0])
-            keep = np.abs(Dg[i]).sum(axis=1) > 0
-            add("D", []).append((ks[i:i + 1], Dg[i:i + 1, keep]))
-            add("lg", []).append((ks[i:i + 1], lg[i:i + 1, keep]))
-            add("ug", []).append((ks[i:i + 1], ug[i:i + 1, keep]))
+        if first:  # node 0: rows on its fixed state alone are met or dropped
+            keep = np.abs(Dg[0]).sum(axis=1) > 0
+            add("D", []).append((ks[:1], Dg[:1, keep]))
+            add("lg", []).append((ks[:1], lg[:1, keep]))
+            add("ug", []).append((ks[:1], ug[:1, keep]))
             dims["ng"][0] = int(keep.sum())
         add("R", []).append((ks, Tt @ R @ T))
         add("r", []).append((ks, _mv(Tt, Rt)))
