@@ -34,3 +34,5 @@ state_estimator:
     stale_timeout: 1.0
     # history per sensor subscription: deep in lockstep (the simulator sends a control period in one burst); shallow in real time, so a node that falls behind drops old samples instead of fusing a growing backlog [messages]
     sensor_queue_depth: 500
+    # /state_estimate/contacts is published when a flag changes and at the first sample of every multiple of this period (0: every sample) [s]
+    contacts_period: 0.02

@@ -125,10 +125,21 @@ def test_estimator_node_publishes_odom_and_contacts(start_node, probe):
     assert last.twist.twist.angular.z == pytest.approx(0.2)
     cov = np.array(last.pose.covariance).reshape(6, 6)
     assert np.all(np.diag(cov)[:3] > 0.0)
-    contacts = probe.messages("/state_estimate/contacts")[-n:]
+    # Contacts: at the first sample of every 20 ms period and when a flag changes.
+    contacts = [m for m in probe.messages("/state_estimate/contacts")
+                if stamp_to_seconds(m.header.stamp) >= T0]
+    times = np.array([stamp_to_seconds(m.header.stamp) for m in contacts])
+    periods = np.floor(times / 0.02 + 1e-6)
+    expected = np.unique(np.floor((T0 + 0.002 * np.arange(n)) / 0.02 + 1e-6))
+    np.testing.assert_array_equal(np.unique(periods), expected)
+    flags = [tuple(m.position) for m in contacts]
+    changes = [k for k in range(1, len(flags)) if flags[k] != flags[k - 1]]
+    assert len(contacts) == len(expected) + sum(periods[k] == periods[k - 1] for k in changes)
     assert contacts[0].name == ["l_sole", "r_sole"]
-    assert list(contacts[100].position) == [1.0, 1.0]
-    assert list(contacts[-1].position) == [1.0, 0.0]
+    assert all(f == (1.0, 1.0) for f, t in zip(flags, times, strict=True)
+               if t < T0 + 0.002 * 150 - 1e-9)
+    assert flags[-1] == (1.0, 0.0)
+    assert len(changes) == 1 and times[changes[0]] >= T0 + 0.002 * 150 - 1e-9
     assert list(contacts[-1].effort) == [50.0, 1.0]
 
     # ~/reset: the next sample initialises the filter again (and says so in the log).

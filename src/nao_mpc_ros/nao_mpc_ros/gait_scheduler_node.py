@@ -4,7 +4,9 @@ Subscribes ``/cmd_vel`` (geometry_msgs/Twist: linear.x, linear.y in m/s, angular
 rad/s; the other components are ignored) and ``/state_estimate/contacts``
 (sensor_msgs/JointState from the estimator, position = contact flags) for touchdown
 events. At every multiple of ``tick_period`` of the clock in use (sim time under the
-simulator; the first clock reading at or after k * tick_period) it publishes:
+simulator) it publishes, on the first contact message or clock reading at or after
+k * tick_period (the estimator sends a contact message per period, so in lockstep the
+tick of t_k uses the contact measured at t_k):
 
 * ``/gait/contact_schedule`` (trajectory_msgs/JointTrajectory): header.stamp = schedule
   start t0; joint_names ["l_sole", "r_sole"]; point k at time_from_start k * dt
@@ -43,6 +45,7 @@ from nao_locomotion.parameters import Param
 from nao_ros_common import qos
 from nao_ros_common.conversions import (
     seconds_to_duration,
+    seconds_to_stamp,
     stamp_to_seconds,
     twist_tuple,
 )
@@ -96,8 +99,11 @@ class GaitSchedulerNode(Node):
         self._t_last: float | None = None
         self._tick_index: int | None = None
         # Ticks sit on the grid k * tick_period of the clock (where the MPC's ticks are),
-        # whenever the node started: poll at a tenth of the period, publish on crossing.
-        self.create_timer(self.params["tick_period"] / 10.0, self._poll)
+        # whenever the node started: publish on crossing. The contact messages drive the
+        # ticks; the clock poll is the fallback when they do not come (a coarse one then,
+        # as each poll is an executor wake-up).
+        poll = 0.5 if self.params["use_measured_contact"] else 0.1
+        self.create_timer(poll * self.params["tick_period"], self._poll)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.get_logger().info(
             f"gait: swing {self.params['swing_duration']} s, double support "
@@ -133,6 +139,7 @@ class GaitSchedulerNode(Node):
         if all(s in flags for s in SOLE_FRAMES):
             self._contact = (stamp_to_seconds(msg.header.stamp),
                              tuple(flags[s] > 0.5 for s in SOLE_FRAMES))
+            self._poll(self._contact[0])
 
     def _measured(self, t: float) -> tuple[bool, bool] | None:
         if self._contact is None:
@@ -144,24 +151,28 @@ class GaitSchedulerNode(Node):
             return None
         return flags
 
-    def _poll(self) -> None:
-        now = self.get_clock().now()
-        t = now.nanoseconds * 1e-9
-        if self._t_last is not None and t < self._t_last:
+    def _poll(self, t_event: float = -np.inf) -> None:
+        """Tick if the clock (or an event stamped ahead of it, s) crossed the grid."""
+        t = max(self._now(), t_event)
+        # Contact stamps run a little ahead of the clock, so going back within a period is
+        # not a reset of the clock.
+        if self._t_last is not None and t < self._t_last - self.params["tick_period"]:
             self.get_logger().warning("clock went back: gait and command filter reset")
             self._reset()
             self._tick_index = None
+        elif self._t_last is not None and t < self._t_last:
+            return
         self._t_last = t
         index = int(np.floor(t / self.params["tick_period"] + 1e-6))
         if index == self._tick_index:
             return
         self._tick_index = index
-        self._tick(now, t)
+        self._tick(t)
 
-    def _tick(self, now, t: float) -> None:
+    def _tick(self, t: float) -> None:
         command = self.filter.step(t)
         schedule = self.scheduler.step(GaitObservation(command, self._measured(t)), t)
-        stamp = now.to_msg()
+        stamp = seconds_to_stamp(t)
         self.schedule_pub.publish(schedule_message(schedule, stamp))
         out = TwistStamped()
         out.header.stamp = stamp

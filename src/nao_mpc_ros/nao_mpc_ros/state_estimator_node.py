@@ -13,7 +13,8 @@ sample's time:
   axes, angular block from the IMU);
 * ``/state_estimate/contacts`` (sensor_msgs/JointState): name ["l_sole", "r_sole"],
   position = contact flag the estimator used (1.0 stance, 0.0 swing), effort = measured
-  normal force (N).
+  normal force (N); published when a flag changes and at the first sample of every
+  ``contacts_period`` (the gait scheduler ticks on it), not at every sample.
 
 Service ``~/reset`` (std_srvs/Trigger) restarts the filter (the next sample initialises
 it); it also restarts by itself after a sample gap, a clock going back, or a jump of the
@@ -62,6 +63,9 @@ NODE_SCHEMA: tuple[Param, ...] = (
           "history per sensor subscription: deep in lockstep (the simulator sends a control "
           "period in one burst); shallow in real time, so a node that falls behind drops old "
           "samples instead of fusing a growing backlog", 1, 10000),
+    Param("contacts_period", 0.02, "s",
+          "/state_estimate/contacts is published when a flag changes and at the first sample "
+          "of every multiple of this period (0: every sample)", 0.0, 1.0),
 )
 STREAMS = ("joint_states", "imu", "l_foot", "r_foot")
 THROTTLE = 2.0
@@ -103,6 +107,7 @@ class StateEstimatorNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_service(Trigger, "~/reset", self._on_reset)
         self._published = 0
+        self._contacts_sent: tuple[tuple[bool, ...], int] | None = None  # (flags, period index)
         self.get_logger().info("estimating from /imu, /joint_states, /l_foot/wrench, "
                                "/r_foot/wrench")
 
@@ -149,6 +154,7 @@ class StateEstimatorNode(Node):
                                    "clock reset or the robot moved)")
         self._publish(state, joints.header.stamp,
                       _imu_covariance(imu.angular_velocity_covariance))
+        self._publish_contacts(state, joints.header.stamp, sample.t)
         self._published += 1
 
     def _publish(self, s: BaseState, stamp, gyro_cov: np.ndarray | None) -> None:
@@ -172,6 +178,15 @@ class StateEstimatorNode(Node):
         odom.pose.covariance = pose_cov.ravel().tolist()
         odom.twist.covariance = twist_cov.ravel().tolist()
         self.odom_pub.publish(odom)
+
+    def _publish_contacts(self, s: BaseState, stamp, t: float) -> None:
+        # Every sample would be 500 messages/s for a 50 Hz reader: on change and per period.
+        period = self.params["contacts_period"]
+        index = int(np.floor(t / period + 1e-6)) if period > 0.0 else self._published
+        flags = tuple(bool(c) for c in s.contact)
+        if self._contacts_sent == (flags, index):
+            return
+        self._contacts_sent = (flags, index)
         contacts = JointState()
         contacts.header.stamp = stamp
         contacts.name = list(SOLE_FRAMES)
