@@ -28,6 +28,7 @@ import pinocchio as pin
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -71,13 +72,18 @@ TICK_SCHEMA: tuple[Param, ...] = (
     Param("fall_tilt", 0.8, "rad",
           "estimated torso tilt beyond which the robot is taken as fallen", 0.1, 3.2),
     Param("compensate_latency", False, "",
-          "plan from the state predicted over the expected solve time (real-time runs; "
-          "off in lockstep, where the simulator waits for the plan)"),
+          "plan from the state predicted over the measured latency (clock in use, from the "
+          "estimate's stamp to the plan's publication; zero in lockstep, where the "
+          "simulator waits for the plan)"),
 )
 NODE_SCHEMA: tuple[Param, ...] = (*TICK_SCHEMA, *mpc_schema())
 #: Latest-only inputs: a tick always uses the newest estimate, never a queued old one.
 LATEST = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                     history=HistoryPolicy.KEEP_LAST)
+
+
+#: Longest latency the plan is predicted over (s): beyond it the estimate is stale anyway.
+MAX_LAG = 0.1
 
 
 def _tilt(quat_xyzw: np.ndarray) -> float:
@@ -106,7 +112,7 @@ class CentroidalMpcNode(Node):
         self._pending: tuple[float, float] | None = None  # (tick time, wall time seen)
         self._next_tick = -np.inf
         self._fallen = False
-        self._expected_solve = 0.0  # running mean of the tick's wall time (s)
+        self._expected_lag = 0.0  # running mean of estimate stamp -> plan out (s, clock)
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0}
         self.pub_plan = self.create_publisher(JointTrajectory, "/mpc/joint_trajectory",
                                               qos.COMMAND)
@@ -121,7 +127,10 @@ class CentroidalMpcNode(Node):
                                  LATEST)
         self.create_subscription(TwistStamped, "/gait/cmd_vel_filtered", self._on_command,
                                  qos.COMMAND)
-        self.create_timer(0.005, self._flush_pending)
+        # Wakes a tick whose inputs did not all come within input_wait; off while none waits.
+        self._wait_timer = self.create_timer(p["input_wait"], self._flush_pending,
+                                             clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._wait_timer.cancel()
         self.create_timer(p["control_period"], self._watch_inputs)
         self.get_logger().info(
             f"centroidal MPC ready: N={config.horizon}, dt={config.dt} s, "
@@ -136,6 +145,7 @@ class CentroidalMpcNode(Node):
             period = self.params["control_period"]
             self._next_tick = (np.floor(t / period + EPS) + 1.0) * period
             self._pending = (t, time.monotonic())
+            self._wait_timer.reset()
             self._flush_pending()
 
     def _on_joints(self, msg: JointState) -> None:
@@ -174,9 +184,10 @@ class CentroidalMpcNode(Node):
         t, seen = self._pending
         joints_ready = self._joints is not None and self._joints[0] + EPS >= t
         schedule_ready = self._schedule is not None and self._schedule.t0 + EPS >= t
-        waited = time.monotonic() - seen >= self.params["input_wait"]
+        waited = time.monotonic() - seen >= self.params["input_wait"] - 1e-3
         if (joints_ready and schedule_ready) or waited:
             self._pending = None
+            self._wait_timer.cancel()
             self._tick(t, seen)
 
     def _watch_inputs(self) -> None:
@@ -221,20 +232,21 @@ class CentroidalMpcNode(Node):
         command = (vx, vy, wz) if t - stamp <= p["command_timeout"] else (0.0, 0.0, 0.0)
         q, v = mpc_observation(self.robot, pos, quat, lin, ang, self._joints[1], self._joints[2])
         measured = t
-        if p["compensate_latency"] and self._expected_solve > 0.0:
-            # The plan takes effect a solve time after the measurement: start it there.
-            ahead = self._expected_solve
+        if p["compensate_latency"] and self._expected_lag > 0.0:
+            # The plan takes effect a latency after the measurement: start it there.
+            ahead = self._expected_lag
             q = pin.integrate(self.robot.model, q, v * ahead)
             t += ahead
             schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
         result = self.mpc.step(Observation(q, v), t, schedule, command)
-        self._expected_solve += 0.2 * (time.monotonic() - seen - self._expected_solve)
-        self._publish(result, seen, measured)
+        lag = min(max(self.get_clock().now().nanoseconds * 1e-9 - measured, 0.0), MAX_LAG)
+        self._expected_lag += 0.2 * (lag - self._expected_lag)
+        self._publish(result, seen, measured, lag)
 
     # ---- outputs ---------------------------------------------------------------------
-    def _publish(self, result, seen: float, measured: float) -> None:
+    def _publish(self, result, seen: float, measured: float, lag: float) -> None:
         """Publish a plan; ``seen`` = wall time its estimate arrived, ``measured`` = the
-        estimate's stamp (s, clock in use)."""
+        estimate's stamp, ``lag`` = clock time since it (s, clock in use)."""
         stamp = seconds_to_stamp(result.t0)
         names, positions, velocities = result.motor_trajectory()
         self.pub_plan.publish(mpc_messages.joint_trajectory(
@@ -254,7 +266,8 @@ class CentroidalMpcNode(Node):
                 "solve_time_ms": f"{1e3 * result.solve_time:.2f}",
                 "qp_iterations": result.qp_iterations, "cost": f"{result.cost:.6g}",
                 "constraint_violation": f"{result.constraint_violation:.3g}",
-                "latency_ms": f"{1e3 * latency:.2f}", "state_time": f"{measured:.6f}",
+                "latency_ms": f"{1e3 * latency:.2f}", "clock_lag_ms": f"{1e3 * lag:.1f}",
+                "state_time": f"{measured:.6f}",
                 **self.stats}))
         self.pub_path.publish(mpc_messages.predicted_path(stamp, result.com))
         data = self.mpc.data
