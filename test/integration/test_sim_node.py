@@ -58,9 +58,12 @@ class Controller:
         self.lock = threading.Lock()
         self.received = {t: [] for t in [*SENSORS, *LATCHED, "/clock"]}
         self.answered_ns = -1
+        self.asked_ns = -1
         self.stop_after_ns = 1 << 62
         self.first_answer_ns: int | None = None
         self.answer_span_ns = 1 << 62
+        self.answer_delay = 0.0  # wall s between a tick's clock and its plan
+        self.allowed_lag_ns = 0  # how far past the answered period the clock may run
         self.violations = []
         for topic, kind in SENSORS.items():
             self.node.create_subscription(kind, topic, self._store(topic), DEEP, raw=True)
@@ -93,15 +96,25 @@ class Controller:
         if not self.answer_ticks:
             return
         # Lockstep contract: nothing past the next tick before this tick's plan.
-        if self.answered_ns >= 0 and t > self.answered_ns + PERIOD * 1e9 + 1:
-            self.violations.append((self.answered_ns, t))
+        with self.lock:
+            answered = self.answered_ns
+        if answered >= 0 and t > answered + PERIOD * 1e9 + self.allowed_lag_ns + 1:
+            self.violations.append((answered, t))
         tick = int(PERIOD * 1e9)
-        if t % tick == 0 and t > self.answered_ns and t <= self.stop_after_ns:
+        if t % tick == 0 and t > self.asked_ns and t <= self.stop_after_ns:
             if self.first_answer_ns is None:
                 self.first_answer_ns = t
                 self.stop_after_ns = min(self.stop_after_ns, t + self.answer_span_ns)
-            self.answered_ns = t
-            self.plan_pub.publish(standing_plan(msg.clock))
+            self.asked_ns = t
+            if self.answer_delay > 0.0:
+                threading.Timer(self.answer_delay, self._answer, (msg.clock, t)).start()
+            else:
+                self._answer(msg.clock, t)
+
+    def _answer(self, stamp, t: int) -> None:
+        with self.lock:
+            self.answered_ns = max(self.answered_ns, t)
+        self.plan_pub.publish(standing_plan(stamp))
 
     def messages(self, topic):
         with self.lock:
@@ -328,6 +341,34 @@ def test_bad_parameters_are_refused_at_start(start_node, param, reason):
     assert wait_for(lambda: not sim.alive(), 30.0)
     assert sim.proc.returncode == 2
     assert "refusing to start" in sim.output() and reason in sim.output()
+
+
+@pytest.mark.parametrize("controller", [True], indirect=True)
+def test_bounded_real_time_slows_down_for_a_slow_controller(start_node, controller):
+    # A controller three times slower than real time (60 ms per 20 ms tick), then silent.
+    controller.answer_delay = 0.06
+    controller.allowed_lag_ns = 20_000_000
+    controller.answer_span_ns = 1_000_000_000
+    sim = start_sim(start_node, "pacing:=realtime", "max_controller_lag:=0.02",
+                    "lockstep_timeout:=0.5", "stats_period:=1.0")
+    assert wait_for(lambda: controller.first_answer_ns is not None, 60.0), sim.output()
+    start, wall0 = controller.first_answer_ns * 1e-9, time.monotonic()
+    end = start + controller.answer_span_ns * 1e-9
+    assert wait_for(lambda: controller.sim_time() >= end, 30.0), sim.output()
+    rtf = (end - start) / (time.monotonic() - wall0)
+    # Paced by the controller: 20 ms of sim time per 60 ms answer (not the wall clock).
+    assert 0.2 <= rtf <= 0.5, rtf
+    # Bounded from the first plan the sim received on (it ran in real time before it).
+    late = [v for v in controller.violations if v[0] > controller.first_answer_ns]
+    assert not late, late[:5]
+    # Silent controller (its publisher stays): one bounded wait, then real time again.
+    assert wait_for(lambda: "past the controller lag bound: advancing" in sim.output(),
+                    10.0), sim.output()
+    t_silent = controller.sim_time()
+    time.sleep(1.5)
+    assert controller.sim_time() - t_silent > 1.0
+    assert "waited for the controller" in sim.output()
+    assert sim.alive()
 
 
 def test_lockstep_waits_for_a_silent_controller_only_up_to_the_timeout(start_node, controller):

@@ -12,7 +12,11 @@ local, the URDF). Subscribes ``/mpc/joint_trajectory``, ``/mpc/l_foot/wrench_cmd
 (std_srvs/Trigger): standing pose again, sim time continues.
 
 Pacing ``realtime``: sim time follows the wall clock times ``real_time_factor``;
-the node logs its real-time factor and overruns every ``stats_period``. Pacing
+the node logs its real-time factor and overruns every ``stats_period``. With
+``max_controller_lag`` >= 0 and a controller publishing, it also never runs more than
+that past the control period its newest plan answers (t_k + control_period): on a
+machine too slow for the whole stack the world slows down instead of leaving the
+controller behind (it logs how often it waited). Pacing
 ``lockstep``: before advancing past a control tick ``t_k`` it waits for an
 ``/mpc/joint_trajectory`` stamped >= ``t_k`` (at most ``lockstep_timeout`` wall
 seconds), but only while that topic has a publisher; otherwise it runs as fast as it can.
@@ -101,6 +105,10 @@ class MujocoSimNode(Node):
         self._started = self.wait_start
         self._stats = (time.monotonic(), self.sim.step_count, 0)
         self.overruns = 0
+        self.controller_waits = 0  # times realtime pacing stopped at the controller bound
+        self._stats_waits = 0
+        self._waiting_since: float | None = None
+        self._bound_released_at = -1  # plan stamp (ns) the bound gave up waiting past
         self._anchor = (time.monotonic(), self.sim.step_count)
         self.video = self._open_video(p)
         self.pub_description.publish(String(data=urdf_text()))
@@ -194,6 +202,16 @@ class MujocoSimNode(Node):
         wall0, step0 = self._anchor
         rtf = self.params["real_time_factor"]
         target = step0 + int((start - wall0) * rtf / self.params["timestep"])
+        bound = self._controller_bound(controlled, start)
+        if bound is not None and target > bound:
+            # Re-anchored at the bound: once the plan comes, no sprint to catch up.
+            if self._waiting_since is None:
+                self.controller_waits += 1
+                self._waiting_since = start
+            self._anchor = (start, max(bound, self.sim.step_count))
+            target = bound
+        else:
+            self._waiting_since = None
         lag = target - self.sim.step_count
         if lag * self.params["timestep"] > MAX_LAG:
             self.overruns += 1
@@ -202,14 +220,35 @@ class MujocoSimNode(Node):
         if lag > 0:
             self._step(lag)
 
+    def _controller_bound(self, controlled: bool, now: float) -> int | None:
+        """Step count realtime pacing may not pass yet (None: unbounded)."""
+        max_lag = self.params["max_controller_lag"]
+        if (self.lockstep or max_lag < 0.0 or not controlled or self.latest_plan_ns < 0
+                or self.latest_plan_ns == self._bound_released_at):
+            return None
+        if (self._waiting_since is not None
+                and now - self._waiting_since > self.params["lockstep_timeout"]):
+            # Real time again until the controller answers with a newer plan.
+            self._bound_released_at = self.latest_plan_ns
+            self.get_logger().warning(
+                f"no plan for {now - self._waiting_since:.2f} s past the controller lag "
+                "bound: advancing in real time", throttle_duration_sec=THROTTLE)
+            return None
+        period_end = self.latest_plan_ns * 1e-9 + self.params["control_period"]
+        return round((period_end + max_lag) / self.params["timestep"])
+
     def _log_stats(self) -> None:
         wall0, step0, over0 = self._stats
         now = time.monotonic()
         rtf = (self.sim.step_count - step0) * self.params["timestep"] / max(now - wall0, 1e-9)
+        waits = self.controller_waits - self._stats_waits
         self.get_logger().info(
             f"t = {self.sim.time:.2f} s, real-time factor {rtf:.2f}, "
-            f"overruns {self.overruns - over0} in the last {now - wall0:.1f} s")
+            f"overruns {self.overruns - over0} in the last {now - wall0:.1f} s"
+            + (f", waited for the controller {waits} times"
+               if self.params["max_controller_lag"] >= 0.0 else ""))
         self._stats = (now, self.sim.step_count, self.overruns)
+        self._stats_waits = self.controller_waits
 
     # ------------------------------------------------------------------ outputs
     def _publish(self) -> None:

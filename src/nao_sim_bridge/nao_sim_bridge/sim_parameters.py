@@ -64,8 +64,13 @@ SCHEMA: tuple[Param, ...] = (
     Param("lockstep_start_wait", 60.0, "s",
           "lockstep: wall time sim time stays at 0 waiting for a controller to appear "
           "(0: run at the real-time pace until one does)", 0.0, 3600.0),
-    Param("lockstep_timeout", 1.0, "s", "lockstep: wall time to wait for a plan before "
-          "advancing anyway", 0.01, 60.0),
+    Param("lockstep_timeout", 1.0, "s", "lockstep (and bounded real time): wall time to "
+          "wait for a plan before advancing anyway", 0.01, 60.0),
+    Param("max_controller_lag", -1.0, "s",
+          "realtime pacing: sim time never runs more than this past the end of the control "
+          "period the newest plan answers, while a controller publishes (the world slows "
+          "down instead of outrunning a slow controller; -1: unbounded, pure wall clock)",
+          -1.0, 10.0),
     Param("stats_period", 5.0, "s", "wall period of the real-time-factor log", 0.5, 3600.0),
     Param("video_path", "", "", "render the run to this MP4/GIF file (empty: off)"),
     Param("video_fps", 25.0, "Hz", "video frame rate (sim time)", 1.0, 60.0),
