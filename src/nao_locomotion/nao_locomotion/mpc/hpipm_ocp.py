@@ -38,7 +38,6 @@ VECTORS = ("b", "q", "r", "lbx", "ubx", "lbu", "ubu", "lg", "ug")
 INDICES = ("idxbx", "idxbu")
 BOUNDS = ("lbx", "ubx", "lbu", "ubu", "lg", "ug")
 STRUCTS = ("dim", "", "sol", "ipm_arg", "ipm_ws")
-CACHE_SIZE = 64  # structure sets kept (each a few hundred kB)
 FIELDS = MATRICES + VECTORS + INDICES + tuple(f"{b}_mask" for b in BOUNDS)
 
 # Loops over stages and fields calling HPIPM's setters/getters through function pointers.
@@ -121,43 +120,47 @@ class HpipmOcpSolver:
         self._dim_fns = _pointers(lib, [f"d_ocp_qp_dim_set_{d}" for d in DIMS])
         self._set_fns = _pointers(lib, [f"d_ocp_qp_set_{f}" for f in FIELDS])
         self._get_fns = _pointers(lib, ["d_ocp_qp_sol_get_x", "d_ocp_qp_sol_get_u"])
-        self._cache = {}  # stage sizes -> HPIPM structures and their memory
+        # The structures themselves (fixed size) and the memory they point into.
+        self._struct_memory = {n: np.zeros(lib[_strsize(n)]() + 64, dtype=np.uint8)
+                               for n in STRUCTS}
+        self._structs = {n: -(-a.ctypes.data // 64) * 64
+                         for n, a in self._struct_memory.items()}
+        self._arenas = {}
+
+    def _memory(self, name: str, size: int) -> int:
+        """A 64-byte aligned address of at least ``size`` bytes of the arena ``name``.
+
+        The arenas persist (grown when a layout needs more, pre-touched): fresh pages
+        would fault on first use, and re-creating the structures in them costs less than
+        keeping one set per layout (a gait's layouts need not repeat exactly).
+        """
+        arena = self._arenas.get(name)
+        if arena is None or arena.size < size + 64:
+            arena = self._arenas[name] = np.ones(int(1.5 * size) + 64, dtype=np.uint8)
+        return -(-arena.ctypes.data // 64) * 64
 
     def _create(self, dims: dict):
-        """HPIPM's structures for these stage sizes (cached: a gait repeats its layouts)."""
+        """HPIPM's structures for these stage sizes, created anew in the arenas.
+
+        A fresh workspace for every solve: a used one changes later solves (slower,
+        sometimes no convergence); creation zeroes the QP, so absent fields are zero.
+        """
+        lib, N, s = self.lib, self.N, self._structs
         values = np.ascontiguousarray(np.stack([dims[d] for d in DIMS]), dtype=np.int32)
-        key = values.tobytes()
-        lib = self.lib
-        if key in self._cache:
-            self._cache[key] = entry = self._cache.pop(key)  # most recently used last
-            (dim, qp, sol, arg, ws), ws_memory, _ = entry
-            # A used workspace changes later solves (slower, sometimes no convergence).
-            lib.d_ocp_qp_ipm_ws_create(dim, arg, ws, ws_memory)
-            return qp, sol, arg, ws
-        N = self.N
-        mem = {n: np.zeros(lib[_strsize(n)]() + 64, dtype=np.uint8) for n in STRUCTS}
-        s = {n: a.ctypes.data for n, a in mem.items()}
         dim, qp, sol, arg, ws = (s[n] for n in STRUCTS)
-
-        def block(size):
-            mem[len(mem)] = a = np.zeros(size + 64, dtype=np.uint8)
-            return a.ctypes.data
-
-        lib.d_ocp_qp_dim_create(N, dim, block(lib.d_ocp_qp_dim_memsize(N)))
+        lib.d_ocp_qp_dim_create(N, dim, self._memory("dim", lib.d_ocp_qp_dim_memsize(N)))
         self.shim.nao_set_dims(N + 1, dim, len(DIMS), self._dim_fns, values.ctypes.data)
-        lib.d_ocp_qp_create(dim, qp, block(lib.d_ocp_qp_memsize(dim)))
-        lib.d_ocp_qp_sol_create(dim, sol, block(lib.d_ocp_qp_sol_memsize(dim)))
-        lib.d_ocp_qp_ipm_arg_create(dim, arg, block(lib.d_ocp_qp_ipm_arg_memsize(dim)))
+        lib.d_ocp_qp_create(dim, qp, self._memory("qp", lib.d_ocp_qp_memsize(dim)))
+        lib.d_ocp_qp_sol_create(dim, sol, self._memory("sol", lib.d_ocp_qp_sol_memsize(dim)))
+        lib.d_ocp_qp_ipm_arg_create(dim, arg,
+                                    self._memory("arg", lib.d_ocp_qp_ipm_arg_memsize(dim)))
         lib.d_ocp_qp_ipm_arg_set_default(self.mode, arg)
         iter_max, tol = ctypes.c_int(self.max_iter), ctypes.c_double(self.tol)
         lib.d_ocp_qp_ipm_arg_set_iter_max(ctypes.byref(iter_max), arg)
         for name in ("tol_stat", "tol_eq", "tol_ineq", "tol_comp"):
             getattr(lib, f"d_ocp_qp_ipm_arg_set_{name}")(ctypes.byref(tol), arg)
-        ws_memory = block(lib.d_ocp_qp_ipm_ws_memsize(dim, arg))
-        lib.d_ocp_qp_ipm_ws_create(dim, arg, ws, ws_memory)
-        self._cache[key] = ((dim, qp, sol, arg, ws), ws_memory, mem)
-        while len(self._cache) > max(1, CACHE_SIZE):
-            self._cache.pop(next(iter(self._cache)))
+        lib.d_ocp_qp_ipm_ws_create(dim, arg, ws,
+                                   self._memory("ws", lib.d_ocp_qp_ipm_ws_memsize(dim, arg)))
         return qp, sol, arg, ws
 
     def solve(self, dims: dict, data: dict):
@@ -203,7 +206,7 @@ class HpipmOcpSolver:
     def _batches(name: str, data: dict):
         """Batches of one field as C-contiguous arrays in HPIPM's storage order."""
         if name.endswith("_mask"):
-            for stages, values in data.get(name[:-5], ()):  # always: structures are reused
+            for stages, values in data.get(name[:-5], ()):
                 yield stages, np.ascontiguousarray(np.isfinite(values), dtype=float)
             return
         for stages, values in data.get(name, ()):
