@@ -34,6 +34,11 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         status = EXIT_BAD_PARAMETERS
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # Ctrl-C shuts the context down under a callback that is publishing, or under a
+        # node still starting: their "context is invalid" errors are the shutdown itself.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             close = getattr(node, "close", None)
