@@ -1,8 +1,10 @@
 """Benchmark of the closed loop over the real nodes: real time against lockstep.
 
-Runs ``bringup`` twice on the same command profile (real-time pacing, then lockstep as
-the baseline), records each run, and reads the bags with the project's reader. One JSON
-line of figures:
+Runs ``bringup`` on the same command profile in each pacing mode — ``bounded`` (real
+time, the simulator slowing down rather than outrunning the controller by more than
+``--max-controller-lag``, bringup's default), ``wall`` (pure wall clock) and ``lockstep``
+(the baseline) — records each run, and reads the bags with the project's reader. One
+JSON line of figures per mode:
 
 * ``rtf``: sim seconds per wall second (from ``/clock``'s sim stamps against the DDS
   source timestamps the recorder keeps);
@@ -11,9 +13,11 @@ line of figures:
 * ``latency_sim_ms``: sim time from the state a plan was computed from to the plan's
   arrival at the recorder (median / p95): the delay the robot really sees;
 * ``latency_wall_ms``: wall time from the ``/joint_states`` of that state to the plan;
-* ``fallen``, and the ratio of the real-time RTF to the lockstep one.
+* ``fallen``; sim seconds under the MPC; forward speed (ground truth) over their second
+  half; and each real-time RTF's ratio to the lockstep one.
 
-Usage: ``python benchmarks/bench_loop_realtime.py [--duration S] [--profile NAME]``.
+Usage: ``python benchmarks/bench_loop_realtime.py [--duration S] [--profile NAME]
+[--modes bounded wall lockstep]``.
 """
 
 from __future__ import annotations
@@ -38,19 +42,25 @@ def _stamp(msg) -> float:
     return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
 
-def run(bag: pathlib.Path, duration: float, profile: str, lockstep: bool) -> dict:
+MODES = {"bounded": [], "wall": ["--max-controller-lag", "-1"], "lockstep": ["--lockstep"]}
+
+
+def run(bag: pathlib.Path, duration: float, profile: str, mode: str) -> dict:
     cmd = [str(BRINGUP), "--duration", str(duration), "--record", str(bag),
-           "--profile", profile, *(["--lockstep"] if lockstep else [])]
-    env = {**os.environ, "ROS_DOMAIN_ID": str(120 + os.getpid() % 50 + int(lockstep))}
+           "--profile", profile, *MODES[mode]]
+    env = {**os.environ, "ROS_DOMAIN_ID": str(120 + os.getpid() % 50 + list(MODES).index(mode))}
     log = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=3600).stdout
     reader = BagReader(bag)
     clock_sim, clock_wall = [], []
     joints_wall: dict[float, float] = {}
     plans_log: dict[float, float] = {}
     ticks = []
+    truth = []
     for raw, msg in reader.decoded(["/clock", "/joint_states", "/mpc/joint_trajectory",
-                                    "/mpc/diagnostics"]):
-        if raw.topic == "/clock":
+                                    "/mpc/diagnostics", "/sim/ground_truth/odom"]):
+        if raw.topic == "/sim/ground_truth/odom":
+            truth.append((_stamp(msg), msg.pose.pose.position.x))
+        elif raw.topic == "/clock":
             clock_sim.append(msg.clock.sec + 1e-9 * msg.clock.nanosec)
             clock_wall.append(raw.publish_time * 1e-9)
         elif raw.topic == "/joint_states":
@@ -75,6 +85,11 @@ def run(bag: pathlib.Path, duration: float, profile: str, lockstep: bool) -> dic
             if round(state_time, 4) in joints_wall:
                 lat_wall.append(1e3 * (published - joints_wall[round(state_time, 4)]))
     span = ticks[-1][0] - ticks[0][0] if ticks else 0.0
+    # Forward speed (ground truth) over the second half of the controlled span.
+    truth = np.array(truth)
+    half = truth[truth[:, 0] >= ticks[0][0] + 0.5 * span] if ticks else truth[:0]
+    vx = (float((half[-1, 1] - half[0, 1]) / (half[-1, 0] - half[0, 0]))
+          if len(half) > 1 else None)
 
     def stats(values):
         return ([round(float(np.median(values)), 2), round(float(np.percentile(values, 95)), 2)]
@@ -86,6 +101,8 @@ def run(bag: pathlib.Path, duration: float, profile: str, lockstep: bool) -> dic
         "overrun_fraction": round(float(np.mean(solve > 1e3 * PERIOD)), 3) if len(solve) else None,
         "latency_sim_ms": stats(lat_sim), "latency_wall_ms": stats(lat_wall),
         "fallen": "fallen: True" in log,
+        "controlled_s": round(span, 2),
+        "mean_vx_second_half_mps": round(vx, 3) if vx is not None else None,
     }
 
 
@@ -93,15 +110,17 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--duration", type=float, default=10.0, help="sim seconds per run")
     parser.add_argument("--profile", default="stand", help="bringup command profile")
+    parser.add_argument("--modes", nargs="+", choices=list(MODES), default=list(MODES))
     opts = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        realtime = run(pathlib.Path(tmp) / "realtime", opts.duration, opts.profile, False)
-        lockstep = run(pathlib.Path(tmp) / "lockstep", opts.duration, opts.profile, True)
+        results = {mode: run(pathlib.Path(tmp) / mode, opts.duration, opts.profile, mode)
+                   for mode in opts.modes}
+    base = results.get("lockstep", {}).get("rtf")
     print(json.dumps({
         "benchmark": "loop_realtime", "profile": opts.profile, "duration_s": opts.duration,
-        "load_average_1min": round(os.getloadavg()[0], 2), "realtime": realtime,
-        "lockstep": lockstep, "rtf_ratio_realtime_to_lockstep":
-            round(realtime["rtf"] / lockstep["rtf"], 3) if lockstep["rtf"] else None}))
+        "load_average_1min": round(os.getloadavg()[0], 2), **results,
+        "rtf_ratio_to_lockstep": {m: round(r["rtf"] / base, 3) for m, r in results.items()
+                                  if base and m != "lockstep"}}))
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ import time
 
 import rclpy
 from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -30,6 +31,7 @@ from std_msgs.msg import Bool
 from nao_mpc_ros.command_profile import PROFILES, CommandProfile
 from nao_mpc_ros.process_group import ProcessGroup, ProcessSpec
 from nao_ros_common import qos
+from nao_ros_common.conversions import stamp_to_seconds
 
 #: (package, executable) of the closed-loop stack, in start order.
 STACK = (
@@ -61,7 +63,7 @@ def executable_path(package: str, name: str) -> str:
 
 
 def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
-              extra: list[str]) -> ProcessSpec:
+              extra: list[str], max_controller_lag: float = -1.0) -> ProcessSpec:
     """Command line of one node: its YAML, sim time, the simulator's pacing."""
     args = ["--ros-args"]
     yaml_file = configs / f"{name}.yaml"
@@ -69,6 +71,8 @@ def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
         args += ["--params-file", str(yaml_file)]
     if name == "mujoco_sim":
         args += ["-p", f"pacing:={'lockstep' if lockstep else 'realtime'}"]
+        if not lockstep:
+            args += ["-p", f"max_controller_lag:={max_controller_lag}"]
     else:
         args += ["-p", "use_sim_time:=true"]
     # Real time: plan over the expected solve time, and let a lagging estimator drop old
@@ -89,7 +93,12 @@ def recorder_spec(bag_dir: pathlib.Path, configs: pathlib.Path) -> ProcessSpec:
 
 
 class Supervisor(Node):
-    """Watches sim time and falls; publishes the scripted command at 20 Hz of sim time."""
+    """Watches sim time and falls; publishes the scripted command at 20 Hz of sim time.
+
+    The profile's time starts when the controller takes over (its first diagnostics): in
+    real time the simulator runs on hold while the MPC starts, for a machine-dependent
+    time, and a profile on raw sim time would start walking at a different point of it.
+    """
 
     def __init__(self, profile: CommandProfile | None):
         super().__init__("bringup", parameter_overrides=[
@@ -97,11 +106,14 @@ class Supervisor(Node):
         self.sim_time = 0.0
         self.fallen = False
         self._profile = profile
+        self.control_start: float | None = None
         self.create_subscription(Clock, "/clock", self._on_clock, qos.CLOCK)
         self.create_subscription(Bool, "/sim/fallen", self._on_fallen, qos.LATCHED)
         if profile is not None:
             self._cmd = self.create_publisher(Twist, "/cmd_vel", qos.COMMAND)
             self.create_timer(0.05, self._publish_command)
+            self._diag = self.create_subscription(DiagnosticArray, "/mpc/diagnostics",
+                                                  self._on_diagnostics, qos.COMMAND)
 
     def _on_clock(self, msg: Clock) -> None:
         self.sim_time = msg.clock.sec + 1e-9 * msg.clock.nanosec
@@ -111,8 +123,17 @@ class Supervisor(Node):
             self.get_logger().error(f"the robot fell at t = {self.sim_time:.2f} s")
         self.fallen = msg.data
 
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        if self.control_start is None:
+            self.control_start = stamp_to_seconds(msg.header.stamp)
+            self.get_logger().info(f"controller took over at t = {self.control_start:.2f} s: "
+                                   "command profile starts")
+            self.destroy_subscription(self._diag)
+
     def _publish_command(self) -> None:
-        vx, vy, wz = self._profile.at(self.sim_time)
+        if self.control_start is None:
+            return
+        vx, vy, wz = self._profile.at(self.sim_time - self.control_start)
         msg = Twist()
         msg.linear.x, msg.linear.y, msg.angular.z = vx, vy, wz
         self._cmd.publish(msg)
@@ -127,6 +148,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--record", type=pathlib.Path, default=None,
                         help="bag directory (default runs/<UTC stamp>)")
     parser.add_argument("--no-record", action="store_true", help="do not record the run")
+    parser.add_argument("--max-controller-lag", type=float, default=0.02, metavar="S",
+                        help="real time: the simulator slows down rather than run more than "
+                             "S past the control period the newest plan answers "
+                             "(-1: pure wall clock)")
     parser.add_argument("--sim-only", action="store_true",
                         help="start the simulator alone, standing on position hold")
     parser.add_argument("--profile", choices=sorted(PROFILES), default=None,
@@ -145,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     # With no controller coming, a lockstep simulator must not wait for one.
     sim_extra = ["-p", "lockstep_start_wait:=0.0"] if args.sim_only else []
     specs = [node_spec(pkg, name, configs, args.lockstep, sim_extra if name == "mujoco_sim"
-                       else []) for pkg, name in nodes]
+                       else [], args.max_controller_lag) for pkg, name in nodes]
     bag_dir = None
     if not args.no_record:
         stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%SZ")

@@ -45,4 +45,7 @@ DEMO = CommandProfile((
 #: Standing only (until the controller walks, and for balance tests).
 STAND = CommandProfile(((0.0, 0.0, 0.0, 0.0),))
 
-PROFILES = {"demo": DEMO, "stand": STAND}
+#: Stand 2 s, then walk forward at 0.2 m/s (the real-time walking figure of docs/walking.md).
+WALK = CommandProfile(((0.0, 0.0, 0.0, 0.0), (2.0, 0.2, 0.0, 0.0)))
+
+PROFILES = {"demo": DEMO, "stand": STAND, "walk": WALK}
