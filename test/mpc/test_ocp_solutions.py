@@ -1,11 +1,12 @@
 """Solutions of the OCP: standing, stepping, RTI convergence, noisy states, bad input."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 from schedules import single_step
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
-from nao_locomotion.model import load_robot_model
+from nao_locomotion.model import SOLE_FRAMES, load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
 
 N, DT = 25, 0.02
@@ -19,6 +20,12 @@ def mpc():
 def even_stance(mpc):
     """The MPC's balanced standing pose (CoM above the corner centroid), at rest."""
     return mpc.standing_configuration(), np.zeros(mpc.robot.nv)
+
+
+def sole_height(mpc, q, frame):
+    """z (m, world) of a sole frame's origin at a reduced configuration, by pinocchio."""
+    pin.framesForwardKinematics(mpc.model, mpc.data, q)
+    return float(mpc.data.oMf[mpc.model.getFrameId(frame)].translation[2])
 
 
 def sole_twists(mpc, result):
@@ -67,7 +74,7 @@ def test_stepping_keeps_stance_still_lifts_swing_and_respects_friction(mpc):
     np.testing.assert_allclose(swing[:, 3:5], 0.0, atol=1e-6)
     # v_z follows the Bezier reference up to the height feedback (< 1 mm off the profile).
     gain = mpc.config.swing_z_gain
-    z = np.array([np.asarray(mpc._sole_fun(qk)[1])[2, 0] for qk in result.q])
+    z = np.array([sole_height(mpc, qk, SOLE_FRAMES[0]) for qk in result.q])
     zref = mpc._params[:, 4]
     swing_nodes = np.flatnonzero(contact[:, 0] < 0.5)
     np.testing.assert_allclose(

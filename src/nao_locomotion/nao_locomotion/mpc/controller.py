@@ -11,7 +11,10 @@ Each ``step(observation, t, schedule, command)``:
    (``sqp_iterations`` > 1 repeats 4 for a converged solution).
 
 Failures (bad input, QP failure, non-finite plan) return ``ok=False`` with the previous plan
-shifted; nothing raises out of ``step``.
+shifted; nothing raises out of ``step``. The parts: :mod:`~nao_locomotion.mpc.warm_start`
+(2), :mod:`~nao_locomotion.mpc.references` and :mod:`~nao_locomotion.mpc.stage_bounds` (3),
+:mod:`~nao_locomotion.mpc.eliminated_qp` (4), :mod:`~nao_locomotion.mpc.plan_assembly` (the
+result and the fallbacks).
 """
 
 from __future__ import annotations
@@ -30,10 +33,13 @@ from nao_locomotion.mpc.config import MpcConfig
 from nao_locomotion.mpc.eliminated_qp import EliminatedQp
 from nao_locomotion.mpc.kinematics import reduced_model
 from nao_locomotion.mpc.ocp import CORNERS, CentroidalOcp, yaw_of
+from nao_locomotion.mpc.plan_assembly import PlanAssembler
 from nao_locomotion.mpc.references import ReferenceGenerator
 from nao_locomotion.mpc.result import MpcResult, Observation
+from nao_locomotion.mpc.stage_bounds import StageBounds
 from nao_locomotion.mpc.standing_pose import balanced_standing_configuration
 from nao_locomotion.mpc.structured_qp import StructuredQp
+from nao_locomotion.mpc.warm_start import shifted_plan, standing_guess
 
 __all__ = ["CentroidalMPC", "MpcResult", "Observation"]
 
@@ -66,16 +72,12 @@ class CentroidalMPC:
         self.ocp = ocp = CentroidalOcp(cfg, self.model, q_nominal, bounds)
         self.joint_names = names
         N = cfg.horizon
-        self._sources = (ocp.f_linearize, self._evaluation_function(),
-                         self._geometry_function_of(ocp))
-        self._lin = BufferedFunction(compiled_map(self._sources[0], N, compile))
+        self._lin = BufferedFunction(compiled_map(ocp.f_linearize, N, compile))
         self._lin_terminal = BufferedFunction(ocp.f_linearize_terminal)
-        self._add_map = ocp.f_add.map(N + 1)
-        self._eval = BufferedFunction(compiled_map(self._sources[1], N, compile))
+        self._add = BufferedFunction(ocp.f_add.map(N + 1))
         self.qp = self._qp_solver(N)
-        self._sole_fun = self._sole_function()
-        self._geometry = BufferedFunction(compiled_map(self._sources[2], N + 1, compile))
-        self._bounds_cache = {}
+        self.bounds = StageBounds(ocp, N, cfg.bound_inf)
+        self.assembler = PlanAssembler(ocp, cfg, names, self.bounds, compile)
         self.references = self._reference_generator(q_nominal)
         self.startup_time = time.perf_counter() - start
         self.reset()
@@ -94,37 +96,13 @@ class CentroidalMPC:
                 self.qp_note = f"structured (eliminated unavailable: {exc})"
         return StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, **options)
 
-    def _sole_function(self) -> ca.Function:
-        kin = self.ocp.kin
-        rot = [kin.frame_placement(s)[0] for s in SOLE_FRAMES]
-        pos = [kin.frame_placement(s)[1] for s in SOLE_FRAMES]
-        return ca.Function("soles", [kin.q], [ca.horzcat(*rot), ca.horzcat(*pos)])
-
-    def _evaluation_function(self) -> ca.Function:
-        """Per stage: squared residual norm, dynamics gap (tangent) and path rows."""
-        ocp = self.ocp
-        x, xn = ca.SX.sym("x", ocp.nx), ca.SX.sym("xn", ocp.nx)
-        u, p = ca.SX.sym("u", ocp.nu), ca.SX.sym("p", ocp.f_residual.size1_in(2))
-        return ca.Function("evaluate", [x, u, xn, p], [
-            ca.sumsqr(ocp.f_residual(x, u, p)), ocp.f_diff(ocp.f_step(x, u), xn),
-            ocp.f_path(x, u, p)])
-
-    def _geometry_function_of(self, ocp) -> ca.Function:
-        """Per node: CoM, contact corners and sole rotations/origins (world) at q."""
-        q = ocp.kin.q
-        com, corners = ocp.dyn.f_points(q)
-        rot = [ocp.kin.frame_placement(s)[0] for s in SOLE_FRAMES]
-        pos = [ocp.kin.frame_placement(s)[1] for s in SOLE_FRAMES]
-        return ca.Function("geometry", [q], [com, corners, ca.horzcat(*rot), ca.horzcat(*pos)])
-
     def compiled_functions(self) -> tuple[ca.Function, ...]:
         """The per-stage functions compiled to C (for ``build_cache``)."""
-        return self._sources
+        return (self.ocp.f_linearize, *self.assembler.sources)
 
     def _reference_generator(self, q_nominal) -> ReferenceGenerator:
         cfg = self.config
         pin.framesForwardKinematics(self.model, self.data, q_nominal)
-        com = pin.centerOfMass(self.model, self.data, q_nominal)
         corners = np.array([pin.SE3(self.data.oMf[self.model.getFrameId(SOLE_FRAMES[0])])
                             .actInv(self.data.oMf[self.model.getFrameId(c)].translation)
                             for c in self.ocp.dyn.contact_frames[:4]])
@@ -133,7 +111,6 @@ class CentroidalMPC:
         offsets = np.array([[-corner_centre[0], sole_y], [-corner_centre[0], -sole_y]])
         cmm = pin.computeCentroidalMap(self.model, self.data, q_nominal)
         yaw_inertia = float(cmm[5, 5])
-        del com
         return ReferenceGenerator(
             self.ocp.mass, yaw_inertia, float(q_nominal[2]), offsets, corner_centre,
             cfg.foothold_window, cfg.capture_gain, cfg.com_reference_slack)
@@ -208,52 +185,9 @@ class CentroidalMPC:
 
     # ---- internals -------------------------------------------------------------------
     def _warm_start(self, x0, t, params):
-        N = self.config.horizon
         if self._X is None:
-            fz = np.repeat(params[:N, 24:26], self.ocp.nc // 2, axis=1)
-            forces = np.zeros((self.ocp.nc, 3))
-            U = np.zeros((N, self.ocp.nu))
-            for k in range(N):
-                forces[:, 2] = fz[k]
-                U[k] = self.ocp.input_from_forces(np.zeros(self.ocp.nj), forces)
-            return np.tile(x0, (N + 1, 1)), U
-        # The previous plan read at the new node times (ticks need not be whole nodes).
-        s = np.clip((t - self._t_plan) / self.config.dt + np.arange(N + 1), 0.0, N)
-        lo = np.minimum(np.floor(s).astype(int), N - 1)
-        w = (s - lo)[:, None]
-        X = (1 - w) * self._X[lo] + w * self._X[lo + 1]
-        X[:, 9:13] /= np.linalg.norm(X[:, 9:13], axis=1, keepdims=True)
-        U = self._U[np.minimum(lo[:N], N - 1)].copy()
-        X[0] = x0
-        return X, U
-
-    def _stage_bounds(self, schedule):
-        """(lg, ug, lu, uu) of all stages for the schedule's contact flags, unshifted."""
-        cache, rows = self._bounds_cache, []
-        for k in range(self.config.horizon):
-            # A gait repeats its (flags, swing velocity) pairs: look them up, exactly.
-            key = (schedule.contact[k].tobytes(), schedule.swing_vz[k].tobytes())
-            if key not in cache:
-                if len(cache) > 4096:
-                    cache.clear()
-                cache[key] = self.ocp.stage_bounds(schedule.contact[k], schedule.swing_vz[k])
-            rows.append(cache[key])
-        return tuple(np.array(a) for a in zip(*rows, strict=True))
-
-    def _bounds(self, stage_bounds, X, U_ref):
-        ocp, N = self.ocp, self.config.horizon
-        lg, ug, lu, uu = stage_bounds
-        lx_raw, ux_raw = ocp.state_bounds()
-        big = self.config.bound_inf
-        lx = np.full((N + 1, ocp.ndx), -big)
-        ux = np.full((N + 1, ocp.ndx), big)
-        lx[:, 12:] = lx_raw[13:] - X[:, 13:]
-        ux[:, 12:] = ux_raw[13:] - X[:, 13:]
-        lx[0] = ux[0] = 0.0
-        # Shift the finite bounds to the step; ±big keeps meaning "no bound".
-        lu = np.where(np.abs(lu) >= big, lu, lu - U_ref)
-        uu = np.where(np.abs(uu) >= big, uu, uu - U_ref)
-        return lg, ug, lx, ux, lu, uu
+            return standing_guess(self.ocp, x0, params, self.config.horizon)
+        return shifted_plan(self._X, self._U, t - self._t_plan, self.config.dt, x0)
 
     def _linearize(self, X, U, P):
         N = self.config.horizon
@@ -273,30 +207,27 @@ class CentroidalMPC:
         return blocks, cost
 
     def _solve(self, x0, t, schedule, command, sqp_iterations, start):
-        cfg = self.config
-        quat = x0[9:13]
-        rot, pos = (np.asarray(a) for a in self._sole_fun(x0[6:]))
-        sole_yaws = np.array([np.arctan2(rot[1, 3 * f], rot[0, 3 * f]) for f in range(2)])
-        com, _ = self.ocp.dyn.f_points(x0[6:])
-        com = np.asarray(com).ravel()
+        com, _, rot, pos = self.assembler.node_geometry(x0[6:])
+        rot, pos = rot.reshape(2, 3, 3), pos.reshape(2, 3)  # rot[sole] = R^T
+        sole_yaws = np.arctan2(rot[:, 0, 1], rot[:, 0, 0])
         params = self.references.update(t, schedule, command, com, x0[0:3] / self.ocp.mass,
-                                        yaw_of(quat), (pos.T, sole_yaws))
+                                        yaw_of(x0[9:13]), (pos, sole_yaws))
         X, U = self._warm_start(x0, t, params)
-        stage_bounds = self._stage_bounds(schedule)
+        stage_bounds = self.bounds.of_schedule(schedule)
         iterations = 0
         timing = dict.fromkeys(("linearize_time", "qp_time", "qp_total_time"), 0.0)
         for _ in range(max(1, sqp_iterations)):
             lin_start = time.perf_counter()
             blocks, _ = self._linearize(X, U, params)
             timing["linearize_time"] += time.perf_counter() - lin_start
-            lg, ug, lx, ux, lu, uu = self._bounds(stage_bounds, X, U)
+            lg, ug, lx, ux, lu, uu = self.bounds.for_step(stage_bounds, X, U)
             sol = self.qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug)
             iterations += sol.iterations
             timing["qp_time"] += sol.solve_time
             timing["qp_total_time"] += sol.total_time
             if not sol.success:
                 return self._failure(t, f"failed: QP {sol.status}", start, iterations)
-            X = np.asarray(self._add_map(X.T, sol.dx.T)).T
+            X = self._add(X.T, sol.dx.T)[0].reshape(-1, self.ocp.nx).copy()
             U = U + sol.du
             if max(np.max(np.abs(sol.dx)), np.max(np.abs(sol.du))) < 1e-9:
                 break
@@ -304,10 +235,11 @@ class CentroidalMPC:
             return self._failure(t, "failed: non-finite plan", start, iterations)
         self._X, self._U, self._t_plan = X, U, t
         self._schedule, self._params = schedule, params
-        result = self._result(t, X, U, params, stage_bounds, "ok", True, iterations, start)
+        footholds = getattr(self.references, "footholds", np.full((2, 3), np.nan)).copy()
+        result = self.assembler.result(t, X, U, params, stage_bounds, iterations, start,
+                                       footholds)
         result.extras.update(timing)
         self._last = result
-        del cfg
         return result
 
     def evaluate(self, X, U, params, schedule):
@@ -315,64 +247,10 @@ class CentroidalMPC:
 
         ``schedule`` is a ContactSchedule or the stage bounds already derived from one.
         """
-        N = self.config.horizon
         if isinstance(schedule, ContactSchedule):
-            schedule = self._stage_bounds(schedule)
-        residuals, gaps, rows = self._eval(X[:N].T, U.T, X[1:].T, params[:N].T)
-        terminal = np.asarray(self.ocp.f_terminal(X[N], params[N]))
-        cost = float(np.sum(residuals) + np.sum(terminal**2))
-        rows = rows.reshape(N, -1)
-        lg, ug, lx, ux, lu, uu = self._bounds(schedule, X, np.zeros_like(U))
-        viol = [np.abs(gaps).max(), np.max(rows - ug, initial=0.0),
-                np.max(lg - rows, initial=0.0),
-                np.max(U - uu, initial=0.0), np.max(lu - U, initial=0.0),
-                np.max(lx[1:, 12:], initial=0.0), np.max(-ux[1:, 12:], initial=0.0)]
-        return cost, float(max(viol))
-
-    def _result(self, t, X, U, params, schedule, status, ok, iterations, start):
-        N, nj, nc = self.config.horizon, self.ocp.nj, self.ocp.nc
-        cost, violation = self.evaluate(X, U, params, schedule)
-        com, corners, rot, pos = self._geometry(X[:, 6:].T)
-        coms = com.reshape(N + 1, 3).copy()
-        corners = corners.reshape(N + 1, nc, 3)[:N]  # (N, nc, 3)
-        rot = rot.reshape(N + 1, 2, 3, 3)[:N].transpose(3, 0, 1, 2)  # [row, node, sole, col]
-        pos = pos.reshape(N + 1, 2, 3)[:N]  # (N, 2, 3)
-        forces = self.ocp.corner_forces(U)
-        wrenches = np.zeros((N, 2, 6))
-        per_foot = nc // 2
-        for f in range(2):
-            fc = forces[:, f * per_foot:(f + 1) * per_foot]
-            lever = corners[:, f * per_foot:(f + 1) * per_foot] - pos[:, f, None]
-            r_t = rot[:, :, f].transpose(1, 2, 0)  # (N, col, row) = R^T
-            wrenches[:, f, :3] = np.einsum("kij,kj->ki", r_t, fc.sum(axis=1))
-            wrenches[:, f, 3:] = np.einsum("kij,kj->ki", r_t, np.cross(lever, fc).sum(axis=1))
-        return MpcResult(
-            ok=ok, status=status, t0=t, dt=self.config.dt,
-            solve_time=time.perf_counter() - start, qp_iterations=iterations, cost=cost,
-            constraint_violation=violation, joint_names=self.joint_names, q=X[:, 6:].copy(),
-            joint_velocities=U[:, :nj].copy(), corner_forces=forces.copy(),
-            sole_wrenches=wrenches, com=coms, momentum=X[:, :6].copy(),
-            footholds=self.references.footholds.copy()
-            if hasattr(self.references, "footholds") else np.full((2, 3), np.nan))
+            schedule = self.bounds.of_schedule(schedule)
+        return self.assembler.evaluate(X, U, params, schedule)
 
     def _failure(self, t, reason, start, iterations=0) -> MpcResult:
         """The previous plan shifted to t (or an empty hold) flagged as failed."""
-        last = self._last
-        if last is None:
-            nj, nc, N = self.ocp.nj, self.ocp.nc, self.config.horizon
-            q = np.tile(self.ocp.q_nominal, (N + 1, 1))
-            return MpcResult(False, reason, t, self.config.dt, time.perf_counter() - start,
-                             iterations, float("nan"), float("nan"), self.joint_names, q,
-                             np.zeros((N, nj)), np.zeros((N, nc, 3)), np.zeros((N, 2, 6)),
-                             np.full((N + 1, 3), np.nan), np.zeros((N + 1, 6)),
-                             np.full((2, 3), np.nan))
-        shift = min(max(round((t - last.t0) / last.dt), 0), self.config.horizon)
-
-        def shifted(a):
-            return np.concatenate([a[shift:], np.repeat(a[-1:], shift, axis=0)], axis=0)
-
-        return MpcResult(False, reason, t, last.dt, time.perf_counter() - start, iterations,
-                         last.cost, last.constraint_violation, last.joint_names, shifted(last.q),
-                         shifted(last.joint_velocities), shifted(last.corner_forces),
-                         shifted(last.sole_wrenches), shifted(last.com), shifted(last.momentum),
-                         last.footholds)
+        return self.assembler.failure(t, reason, start, self._last, iterations)
