@@ -120,7 +120,8 @@ class ReferenceGenerator:
 
         p = np.zeros((n1, N_PARAM))
         yaws = st.yaw + wz * dt * np.arange(n1)
-        v_world = np.array([_rot_z(y) @ np.array([vx, vy]) for y in yaws])
+        c, s = np.cos(yaws), np.sin(yaws)
+        v_world = np.stack([c * vx - s * vy, s * vx + c * vy], axis=1)  # R_z(ψ_k) (vx, vy)
         com_path = st.com_xy + np.vstack([np.zeros(2), np.cumsum(v_world[:-1] * dt, axis=0)])
         p[:, P_CONTACT] = schedule.contact
         p[:, P_SWING_VZ] = schedule.swing_vz * (1 - schedule.contact)
