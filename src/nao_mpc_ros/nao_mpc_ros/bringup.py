@@ -75,10 +75,8 @@ def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
             args += ["-p", f"max_controller_lag:={max_controller_lag}"]
     else:
         args += ["-p", "use_sim_time:=true"]
-    # Real time: plan over the expected solve time, and let a lagging estimator drop old
-    # samples rather than fuse a backlog (lockstep needs neither: the simulator waits).
-    if name == "centroidal_mpc" and not lockstep:
-        args += ["-p", "compensate_latency:=true"]
+    # Real time: let a lagging estimator drop old samples rather than fuse a backlog
+    # (lockstep need not: the simulator waits).
     if name == "state_estimator" and not lockstep:
         args += ["-p", "sensor_queue_depth:=5"]
     return ProcessSpec(name, [executable_path(package, name), *args, *extra])
@@ -139,6 +137,25 @@ class Supervisor(Node):
         self._cmd.publish(msg)
 
 
+#: Simulator topics only the recorder subscribes to before the controller starts.
+RECORDED_FIRST = ("/joint_states", "/imu", "/l_foot/wrench", "/r_foot/wrench",
+                  "/sim/ground_truth/odom")
+
+
+def wait_for_recorder(supervisor: Supervisor, group: ProcessGroup,
+                      timeout: float = 30.0) -> None:
+    """Spin until the recorder subscribes to the simulator's topics (or ``timeout`` s)."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and group.first_exited() is None:
+        if all(supervisor.count_subscribers(t) > 0 for t in RECORDED_FIRST):
+            return
+        rclpy.spin_once(supervisor, timeout_sec=0.1)
+    if group.first_exited() is None:
+        supervisor.get_logger().warning(
+            f"the recorder did not subscribe to the simulator's topics within {timeout:.0f} s;"
+            " starting the controller anyway")
+
+
 def parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="bringup", description=__doc__.split("\n\n")[0])
     parser.add_argument("--lockstep", action="store_true",
@@ -148,7 +165,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--record", type=pathlib.Path, default=None,
                         help="bag directory (default runs/<UTC stamp>)")
     parser.add_argument("--no-record", action="store_true", help="do not record the run")
-    parser.add_argument("--max-controller-lag", type=float, default=0.02, metavar="S",
+    parser.add_argument("--max-controller-lag", type=float, default=0.0, metavar="S",
                         help="real time: the simulator slows down rather than run more than "
                              "S past the control period the newest plan answers "
                              "(-1: pure wall clock)")
@@ -182,6 +199,11 @@ def main(argv: list[str] | None = None) -> int:
     supervisor = Supervisor(PROFILES[profile_name] if profile_name else None)
     status = 0
     try:
+        if bag_dir is not None:
+            # The recorder subscribes to the simulator's topics before the controller
+            # starts, so the bag holds the run from its first controlled tick.
+            group.start(["recorder", "mujoco_sim"])
+            wait_for_recorder(supervisor, group)
         group.start()
         while True:
             rclpy.spin_once(supervisor, timeout_sec=0.1)

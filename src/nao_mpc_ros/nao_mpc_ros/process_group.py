@@ -70,8 +70,12 @@ class ProcessGroup:
         self._out = out or sys.stdout
         self.processes: list[ManagedProcess] = []
 
-    def start(self) -> None:
+    def start(self, names: list[str] | None = None) -> None:
+        """Start the specs named (all not yet started when None), in spec order."""
+        started = {p.spec.name for p in self.processes}
         for spec in self._specs:
+            if spec.name in started or (names is not None and spec.name not in names):
+                continue
             self._log(f"starting {spec.name}: {' '.join(spec.command)}")
             self.processes.append(ManagedProcess(spec, self._out))
 
