@@ -28,10 +28,16 @@ def generate_launch_description():
     pacing = PythonExpression(["'lockstep' if '", lockstep, "' == 'true' else 'realtime'"])
     sim = Node(package="nao_sim_bridge", executable="mujoco_sim", name="mujoco_sim",
                output="screen",
-               parameters=[os.path.join(config, "mujoco_sim.yaml"), {"pacing": pacing}])
+               parameters=[os.path.join(config, "mujoco_sim.yaml"),
+                           {"pacing": pacing,
+                            "max_controller_lag": LaunchConfiguration("max_controller_lag")}])
+    # Real time: a lagging estimator drops old samples instead of fusing a backlog.
+    queue = PythonExpression(["500 if '", lockstep, "' == 'true' else 5"])
+    extra = {"state_estimator": {"sensor_queue_depth": queue}}
     nodes = [
         Node(package=pkg, executable=exe, name=exe, output="screen",
-             parameters=[os.path.join(config, f"{exe}.yaml"), {"use_sim_time": True}])
+             parameters=[os.path.join(config, f"{exe}.yaml"),
+                         {"use_sim_time": True, **extra.get(exe, {})}])
         for pkg, exe in NODES
     ]
     recorder = Node(package="nao_mpc_ros", executable="recorder", name="recorder",
@@ -42,6 +48,10 @@ def generate_launch_description():
     return LaunchDescription([
         DeclareLaunchArgument("lockstep", default_value="false",
                               description="simulator waits for the controller every period"),
+        DeclareLaunchArgument("max_controller_lag", default_value="0.0",
+                              description="real time: the simulator slows down rather than "
+                                          "run more than this (s) past the period the newest "
+                                          "plan answers (-1.0: pure wall clock)"),
         DeclareLaunchArgument("record", default_value="true",
                               description="record the run to an MCAP bag"),
         DeclareLaunchArgument("bag_dir", default_value="runs/launch",
