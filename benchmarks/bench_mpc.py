@@ -3,7 +3,9 @@
 A walking-in-place schedule (0.1 s double support, 0.3 s swing, alternating, 2 cm) is
 run for ``TICKS`` control periods with the MPC's own model as the plant (the first
 planned input applied to the nonlinear dynamics, plus estimation-like noise). Per tick
-the solve time, QP iterations and constraint violation are recorded; at a few ticks the
+the solve time and its phases (median and p95 ms of the linearisation, the QP with the
+elimination, HPIPM alone, the rest of the tick), QP iterations and constraint violation
+are recorded; at a few ticks the
 same OCP is solved to convergence (Gauss-Newton SQP to 1e-9 and IPOPT, exact Hessian)
 and the RTI plan's distance to it is reported beside the times. Times are wall clock and
 thread CPU (the latter is what one core spends, less sensitive to other jobs on this shared
@@ -25,8 +27,8 @@ from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
 from nao_locomotion.mpc.compiled import optimization_level
 from nao_locomotion.mpc.ipopt_reference import IpoptReference
 
-TICKS = 150
-REFERENCE_TICKS = (40, 80, 120)
+TICKS = 400
+REFERENCE_TICKS = (40, 80, 120, 240, 360)
 DOUBLE, SWING, HEIGHT = 0.1, 0.3, 0.02
 
 
@@ -83,7 +85,8 @@ def run(config, ticks, reference_ticks=(), period=0.02):
     rng = np.random.default_rng(0)
     N, dt = config.horizon, config.dt
     x = np.r_[np.zeros(6), mpc.standing_configuration(full=False)]
-    times, cpu_times, iters, viols, failures, qp_times = [], [], [], [], 0, []
+    times, cpu_times, iters, viols, failures = [], [], [], [], 0
+    phases = {"linearize_time": [], "qp_time": [], "qp_total_time": []}
     rti_errors, force_errors, ipopt_times, ipopt_iters, ipopt_errors = [], [], [], [], []
     for tick in range(ticks):
         t = tick * period
@@ -96,7 +99,8 @@ def run(config, ticks, reference_ticks=(), period=0.02):
         cpu_times.append(time.thread_time() - cpu_start)
         iters.append(result.qp_iterations)
         viols.append(result.constraint_violation)
-        qp_times.append(result.extras.get("qp_total_time", np.nan))
+        for name, values in phases.items():
+            values.append(1e3 * result.extras.get(name, np.nan))
         failures += not result.ok
         if tick in reference_ticks:
             after = mpc.snapshot()
@@ -128,8 +132,16 @@ def run(config, ticks, reference_ticks=(), period=0.02):
         "cpu_median_ms": round(float(np.median(cpu)), 2),
         "cpu_p95_ms": round(float(np.percentile(cpu, 95)), 2),
         "cpu_max_ms": round(float(cpu.max()), 2),
-        "qp_ms_median": round(1e3 * float(np.median(qp_times)), 2),
-        "qp_iterations_median": float(np.median(iters)), "qp_iterations_max": int(max(iters)),
+        "qp_ms_median": round(float(np.median(phases["qp_total_time"])), 2),
+        **{f"{label}_ms_median_p95": [round(float(np.median(v)), 2),
+                                      round(float(np.percentile(v, 95)), 2)]
+           for label, v in (("linearize", phases["linearize_time"]),
+                            ("qp_with_elimination", phases["qp_total_time"]),
+                            ("hpipm", phases["qp_time"]),
+                            ("rest_of_tick", ms - np.add(phases["linearize_time"],
+                                                         phases["qp_total_time"])))},
+        "qp_iterations_median": float(np.median(iters)),
+        "qp_iterations_p95": float(np.percentile(iters, 95)), "qp_iterations_max": int(max(iters)),
         "constraint_violation_max": float(max(viols)), "startup_s": round(startup, 2),
     }
     if reference_ticks:

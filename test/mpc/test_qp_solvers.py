@@ -21,9 +21,10 @@ def qps():
     captured = []
     solve = mpc.qp.solve_stages
 
-    def capture(*args):
-        captured.append(args)
-        return solve(*args)
+    def capture(blocks, *bounds):
+        # The blocks view the linearisation's buffers, which the next iteration overwrites.
+        captured.append(({k: v.copy() for k, v in blocks.items()}, *bounds))
+        return solve(blocks, *bounds)
 
     mpc.qp.solve_stages = capture
     q = mpc.standing_configuration()

@@ -74,6 +74,9 @@ class CentroidalMPC:
         N = cfg.horizon
         self._lin = BufferedFunction(compiled_map(ocp.f_linearize, N, compile))
         self._lin_terminal = BufferedFunction(ocp.f_linearize_terminal)
+        f = ocp.f_linearize  # (name, rows, columns per stage) of each output
+        self._lin_layout = [(f.name_out(i), f.size1_out(i), f.size2_out(i))
+                            for i in range(f.n_out())]
         self._add = BufferedFunction(ocp.f_add.map(N + 1))
         self.qp = self._qp_solver(N)
         self.bounds = StageBounds(ocp, N, cfg.bound_inf)
@@ -190,18 +193,25 @@ class CentroidalMPC:
         return shifted_plan(self._X, self._U, t - self._t_plan, self.config.dt, x0)
 
     def _linearize(self, X, U, P):
-        N = self.config.horizon
+        """Stage blocks (N or N+1, rows, cols) of the QP at the plan, and its cost.
+
+        The matrices other than Q are views into the linearisation's output buffers (a
+        transposed copy of ~1 MB per tick saved): valid until the next call.
+        """
+        N, ndx = self.config.horizon, self.ocp.ndx
         out = self._lin(X[:N].T, U.T, X[1:].T, P[:N].T)
-        blocks = {}
-        for i, name in enumerate(self._lin.function.name_out()):
-            rows = self._lin.function.size1_out(i)
-            # Column-major (rows, N * cols) -> (N, rows, cols).
-            blocks[name] = out[i].reshape(N, -1, rows).transpose(0, 2, 1).copy()
-        for name in ("b", "c", "qx", "qu", "cost"):
-            blocks[name] = blocks[name].reshape(N, -1)
         q_n, qx_n, cost_n = self._lin_terminal(X[N], P[N])
-        ndx = self.ocp.ndx
-        blocks["Q"] = np.concatenate([blocks["Q"], q_n.reshape(1, ndx, ndx)], axis=0)
+        blocks = {}
+        for (name, rows, cols), flat in zip(self._lin_layout, out, strict=True):
+            # Column-major (rows, N * cols): stage k's block is the k-th run of rows * cols.
+            if cols == 1:
+                blocks[name] = flat.reshape(N, rows).copy()
+            elif name == "Q":  # with the terminal block as stage N
+                blocks[name] = np.empty((N + 1, rows, cols))
+                blocks[name][:N] = flat.reshape(N, cols, rows).transpose(0, 2, 1)
+                blocks[name][N] = q_n.reshape(ndx, ndx)
+            else:
+                blocks[name] = flat.reshape(N, cols, rows).transpose(0, 2, 1)
         blocks["qx"] = np.vstack([blocks["qx"], qx_n])
         cost = float(blocks["cost"].sum() + cost_n[0])
         return blocks, cost
