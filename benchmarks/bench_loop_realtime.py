@@ -13,7 +13,8 @@ JSON line of figures per mode:
 * ``latency_sim_ms``: sim time from the state a plan was computed from to the plan's
   arrival at the recorder (median / p95): the delay the robot really sees;
 * ``latency_wall_ms``: wall time from the ``/joint_states`` of that state to the plan;
-* ``fallen``; sim seconds under the MPC; forward speed (ground truth) over their second
+* ``fallen``; each node's CPU (% of one core, from /proc, middle of the run); sim
+  seconds under the MPC; forward speed (ground truth) over their second
   half; and each real-time RTF's ratio to the lockstep one.
 
 Usage: ``python benchmarks/bench_loop_realtime.py [--duration S] [--profile NAME]
@@ -28,6 +29,8 @@ import os
 import pathlib
 import subprocess
 import tempfile
+import threading
+import time
 
 import numpy as np
 
@@ -43,13 +46,49 @@ def _stamp(msg) -> float:
 
 
 MODES = {"bounded": [], "wall": ["--max-controller-lag", "-1"], "lockstep": ["--lockstep"]}
+TICKS_PER_SECOND = os.sysconf("SC_CLK_TCK")
+
+
+def _node_cpu_seconds(parent: int) -> dict[str, float]:
+    """CPU seconds (user + system) so far of each node process started by ``parent``."""
+    found = {}
+    for entry in pathlib.Path("/proc").iterdir():
+        try:
+            fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            if not entry.name.isdigit() or int(fields[1]) != parent:
+                continue
+            name = pathlib.Path((entry / "cmdline").read_bytes().split(b"\0")[1].decode()).name
+        except (OSError, IndexError, ValueError):
+            continue
+        found[name] = (int(fields[11]) + int(fields[12])) / TICKS_PER_SECOND
+    return found
+
+
+def _sample_cpu(proc: subprocess.Popen, samples: list) -> None:
+    while proc.poll() is None:
+        samples.append((time.monotonic(), _node_cpu_seconds(proc.pid)))
+        time.sleep(1.0)
+
+
+def _cpu_share(samples: list) -> dict[str, float]:
+    """Each node's CPU (% of one core) over the middle of the run (start-up excluded)."""
+    if len(samples) < 4:
+        return {}
+    (w0, c0), (w1, c1) = samples[len(samples) // 3], samples[-2]
+    return {n: round(100.0 * (c1[n] - c0[n]) / (w1 - w0), 1) for n in c1 if n in c0}
 
 
 def run(bag: pathlib.Path, duration: float, profile: str, mode: str) -> dict:
     cmd = [str(BRINGUP), "--duration", str(duration), "--record", str(bag),
            "--profile", profile, *MODES[mode]]
     env = {**os.environ, "ROS_DOMAIN_ID": str(120 + os.getpid() % 50 + list(MODES).index(mode))}
-    log = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=3600).stdout
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            env=env)
+    samples: list = []
+    sampler = threading.Thread(target=_sample_cpu, args=(proc, samples), daemon=True)
+    sampler.start()
+    log = proc.communicate(timeout=3600)[0]
+    sampler.join()
     reader = BagReader(bag)
     clock_sim, clock_wall = [], []
     joints_wall: dict[float, float] = {}
@@ -101,6 +140,7 @@ def run(bag: pathlib.Path, duration: float, profile: str, mode: str) -> dict:
         "overrun_fraction": round(float(np.mean(solve > 1e3 * PERIOD)), 3) if len(solve) else None,
         "latency_sim_ms": stats(lat_sim), "latency_wall_ms": stats(lat_wall),
         "fallen": "fallen: True" in log,
+        "cpu_percent": _cpu_share(samples),
         "controlled_s": round(span, 2),
         "mean_vx_second_half_mps": round(vx, 3) if vx is not None else None,
     }

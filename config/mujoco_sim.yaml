@@ -30,7 +30,7 @@ mujoco_sim:
     publish_rate: 500.0  # rate of /clock, /joint_states, /imu, foot wrenches and ground truth (sim time) [Hz]
     lockstep_start_wait: 60.0  # lockstep: wall time sim time stays at 0 waiting for a controller to appear (0: run at the real-time pace until one does) [s]
     lockstep_timeout: 1.0  # lockstep (and bounded real time): wall time to wait for a plan before advancing anyway [s]
-    max_controller_lag: -1.0  # realtime pacing: sim time never runs more than this past the end of the control period the newest plan answers, while a controller publishes (the world slows down instead of outrunning a slow controller; -1: unbounded, pure wall clock) [s]
+    max_controller_lag: -1.0  # realtime pacing: sim time never runs more than this past the end of the control period of the newest tick answered (plan and sole wrenches), while a controller publishes: the world slows down instead of outrunning a slow controller (0: no latency in sim time, as lockstep but never faster than real time; 0.02: up to one period of latency; -1: unbounded, pure wall clock) [s]
     stats_period: 5.0  # wall period of the real-time-factor log [s]
     video_path: ""  # render the run to this MP4/GIF file (empty: off)
     video_fps: 25.0  # video frame rate (sim time) [Hz]

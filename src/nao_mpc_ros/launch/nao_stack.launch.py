@@ -31,8 +31,9 @@ def generate_launch_description():
                parameters=[os.path.join(config, "mujoco_sim.yaml"),
                            {"pacing": pacing,
                             "max_controller_lag": LaunchConfiguration("max_controller_lag")}])
-    # Real time: a lagging estimator drops old samples instead of fusing a backlog.
-    queue = PythonExpression(["500 if '", lockstep, "' == 'true' else 5"])
+    # Pure wall clock: a lagging estimator drops old samples instead of fusing a backlog.
+    queue = PythonExpression(["5 if '", lockstep, "' != 'true' and float('",
+                              LaunchConfiguration("max_controller_lag"), "') < 0 else 500"])
     extra = {"state_estimator": {"sensor_queue_depth": queue}}
     nodes = [
         Node(package=pkg, executable=exe, name=exe, output="screen",
@@ -50,8 +51,9 @@ def generate_launch_description():
                               description="simulator waits for the controller every period"),
         DeclareLaunchArgument("max_controller_lag", default_value="0.0",
                               description="real time: the simulator slows down rather than "
-                                          "run more than this (s) past the period the newest "
-                                          "plan answers (-1.0: pure wall clock)"),
+                                          "run more than this (s) past the period of the "
+                                          "newest tick answered (0: no latency in sim time; "
+                                          "-1.0: pure wall clock)"),
         DeclareLaunchArgument("record", default_value="true",
                               description="record the run to an MCAP bag"),
         DeclareLaunchArgument("bag_dir", default_value="runs/launch",

@@ -75,9 +75,9 @@ def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
             args += ["-p", f"max_controller_lag:={max_controller_lag}"]
     else:
         args += ["-p", "use_sim_time:=true"]
-    # Real time: let a lagging estimator drop old samples rather than fuse a backlog
-    # (lockstep need not: the simulator waits).
-    if name == "state_estimator" and not lockstep:
+    # Pure wall clock: let a lagging estimator drop old samples rather than fuse a
+    # backlog (lockstep and bounded real time need not: the simulator waits).
+    if name == "state_estimator" and not lockstep and max_controller_lag < 0.0:
         args += ["-p", "sensor_queue_depth:=5"]
     return ProcessSpec(name, [executable_path(package, name), *args, *extra])
 
@@ -167,8 +167,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument("--no-record", action="store_true", help="do not record the run")
     parser.add_argument("--max-controller-lag", type=float, default=0.0, metavar="S",
                         help="real time: the simulator slows down rather than run more than "
-                             "S past the control period the newest plan answers "
-                             "(-1: pure wall clock)")
+                             "S past the control period of the newest tick answered (0: no "
+                             "latency in sim time; 0.02: up to one period; -1: pure wall "
+                             "clock)")
     parser.add_argument("--sim-only", action="store_true",
                         help="start the simulator alone, standing on position hold")
     parser.add_argument("--profile", choices=sorted(PROFILES), default=None,

@@ -14,9 +14,12 @@ local, the URDF). Subscribes ``/mpc/joint_trajectory``, ``/mpc/l_foot/wrench_cmd
 Pacing ``realtime``: sim time follows the wall clock times ``real_time_factor``;
 the node logs its real-time factor and overruns every ``stats_period``. With
 ``max_controller_lag`` >= 0 and a controller publishing, it also never runs more than
-that past the control period its newest plan answers (t_k + control_period): on a
-machine too slow for the whole stack the world slows down instead of leaving the
-controller behind (it logs how often it waited). Pacing
+that past the control period its newest answered tick ends (t_k + control_period, the
+plan and sole wrenches of t_k in): on a machine too slow for the whole stack the world
+slows down instead of leaving the controller behind (it logs how often it waited). With
+0 the plan of t_k must come before the world passes t_k (no latency in sim time, as in
+lockstep, but never faster than real time); with one control period, up to that much
+latency. Pacing
 ``lockstep``: before advancing past a control tick ``t_k`` it waits for an
 ``/mpc/joint_trajectory`` stamped >= ``t_k`` (at most ``lockstep_timeout`` wall
 seconds), but only while that topic has a publisher; otherwise it runs as fast as it can.
@@ -107,7 +110,7 @@ class MujocoSimNode(Node):
         self.overruns = 0
         self.controller_waits = 0  # times realtime pacing stopped at the controller bound
         self._stats_waits = 0
-        self._waiting_since: float | None = None
+        self._stall: tuple[int, float] | None = None  # (bound, wall time it stopped us)
         self._bound_released_at = -1  # plan stamp (ns) the bound gave up waiting past
         self._anchor = (time.monotonic(), self.sim.step_count)
         self.video = self._open_video(p)
@@ -202,16 +205,11 @@ class MujocoSimNode(Node):
         wall0, step0 = self._anchor
         rtf = self.params["real_time_factor"]
         target = step0 + int((start - wall0) * rtf / self.params["timestep"])
-        bound = self._controller_bound(controlled, start)
-        if bound is not None and target > bound:
+        bound = self._controller_bound(controlled)
+        if bound is not None and target > bound and not self._stalled_too_long(bound, start):
             # Re-anchored at the bound: once the plan comes, no sprint to catch up.
-            if self._waiting_since is None:
-                self.controller_waits += 1
-                self._waiting_since = start
             self._anchor = (start, max(bound, self.sim.step_count))
             target = bound
-        else:
-            self._waiting_since = None
         lag = target - self.sim.step_count
         if lag * self.params["timestep"] > MAX_LAG:
             self.overruns += 1
@@ -220,22 +218,36 @@ class MujocoSimNode(Node):
         if lag > 0:
             self._step(lag)
 
-    def _controller_bound(self, controlled: bool, now: float) -> int | None:
+    def _controller_bound(self, controlled: bool) -> int | None:
         """Step count realtime pacing may not pass yet (None: unbounded)."""
         max_lag = self.params["max_controller_lag"]
         if (self.lockstep or max_lag < 0.0 or not controlled or self.latest_plan_ns < 0
                 or self.latest_plan_ns == self._bound_released_at):
             return None
-        if (self._waiting_since is not None
-                and now - self._waiting_since > self.params["lockstep_timeout"]):
-            # Real time again until the controller answers with a newer plan.
-            self._bound_released_at = self.latest_plan_ns
-            self.get_logger().warning(
-                f"no plan for {now - self._waiting_since:.2f} s past the controller lag "
-                "bound: advancing in real time", throttle_duration_sec=THROTTLE)
-            return None
-        period_end = self.latest_plan_ns * 1e-9 + self.params["control_period"]
+        # The tick counts as answered when its sole wrenches are in too (as in lockstep).
+        answered = min([self.latest_plan_ns] + [
+            self.latest_wrench_ns[sole] for sole, topic in WRENCH_CMD_TOPICS.items()
+            if self.wrench_answers_ticks[sole] and self.count_publishers(topic) > 0])
+        period_end = answered * 1e-9 + self.params["control_period"]
         return round((period_end + max_lag) / self.params["timestep"])
+
+    def _stalled_too_long(self, bound: int, now: float) -> bool:
+        """Count a stall at ``bound``; True (and real time again until the controller
+        answers a newer tick) once the same bound held for ``lockstep_timeout``."""
+        if self.sim.step_count < bound:
+            return False
+        if self._stall is None or self._stall[0] != bound:
+            self._stall = (bound, now)
+            self.controller_waits += 1
+            return False
+        waited = now - self._stall[1]
+        if waited <= self.params["lockstep_timeout"]:
+            return False
+        self._bound_released_at = self.latest_plan_ns
+        self.get_logger().warning(
+            f"no plan for {waited:.2f} s past the controller lag bound: advancing in real "
+            "time", throttle_duration_sec=THROTTLE)
+        return True
 
     def _log_stats(self) -> None:
         wall0, step0, over0 = self._stats

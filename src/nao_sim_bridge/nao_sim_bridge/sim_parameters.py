@@ -68,8 +68,10 @@ SCHEMA: tuple[Param, ...] = (
           "wait for a plan before advancing anyway", 0.01, 60.0),
     Param("max_controller_lag", -1.0, "s",
           "realtime pacing: sim time never runs more than this past the end of the control "
-          "period the newest plan answers, while a controller publishes (the world slows "
-          "down instead of outrunning a slow controller; -1: unbounded, pure wall clock)",
+          "period of the newest tick answered (plan and sole wrenches), while a controller "
+          "publishes: the world slows down instead of outrunning a slow controller (0: no "
+          "latency in sim time, as lockstep but never faster than real time; 0.02: up to one "
+          "period of latency; -1: unbounded, pure wall clock)",
           -1.0, 10.0),
     Param("stats_period", 5.0, "s", "wall period of the real-time-factor log", 0.5, 3600.0),
     Param("video_path", "", "", "render the run to this MP4/GIF file (empty: off)"),
