@@ -73,8 +73,8 @@ TICK_SCHEMA: tuple[Param, ...] = (
           "estimated torso tilt beyond which the robot is taken as fallen", 0.1, 3.2),
     Param("compensate_latency", False, "",
           "plan from the state predicted over the measured latency (clock in use, from the "
-          "estimate's stamp to the plan's publication; zero in lockstep, where the "
-          "simulator waits for the plan)"),
+          "estimate's stamp to the plan's publication; real-time runs only: in lockstep "
+          "the simulator waits for the plan)"),
 )
 NODE_SCHEMA: tuple[Param, ...] = (*TICK_SCHEMA, *mpc_schema())
 #: Latest-only inputs: a tick always uses the newest estimate, never a queued old one.
@@ -113,6 +113,9 @@ class CentroidalMpcNode(Node):
         self._next_tick = -np.inf
         self._fallen = False
         self._expected_lag = 0.0  # running mean of estimate stamp -> plan out (s, clock)
+        self._arrival_lag = 0.0  # clock time from the estimate's stamp to its arrival (s)
+        self._clock_rate = 1.0  # clock seconds per wall second, from the estimates' arrivals
+        self._last_arrival: tuple[float, float] | None = None  # (stamp, wall) of a tick
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0}
         self.pub_plan = self.create_publisher(JointTrajectory, "/mpc/joint_trajectory",
                                               qos.COMMAND)
@@ -145,6 +148,7 @@ class CentroidalMpcNode(Node):
             period = self.params["control_period"]
             self._next_tick = (np.floor(t / period + EPS) + 1.0) * period
             self._pending = (t, time.monotonic())
+            self._arrival_lag = max(self.get_clock().now().nanoseconds * 1e-9 - t, 0.0)
             self._wait_timer.reset()
             self._flush_pending()
 
@@ -239,9 +243,22 @@ class CentroidalMpcNode(Node):
             t += ahead
             schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
         result = self.mpc.step(Observation(q, v), t, schedule, command)
-        lag = min(max(self.get_clock().now().nanoseconds * 1e-9 - measured, 0.0), MAX_LAG)
+        lag = self._clock_lag(measured, seen)
         self._expected_lag += 0.2 * (lag - self._expected_lag)
         self._publish(result, seen, measured, lag)
+
+    def _clock_lag(self, measured: float, seen: float) -> float:
+        """Clock time (s) from the estimate's stamp to now, the plan's publication.
+
+        The node's clock only moves between callbacks, so it is stale after a solve: the
+        wall time since the estimate arrived is converted at the clock's measured rate.
+        """
+        if self._last_arrival is not None and seen > self._last_arrival[1]:
+            rate = (measured - self._last_arrival[0]) / (seen - self._last_arrival[1])
+            self._clock_rate += 0.1 * (min(max(rate, 0.0), 10.0) - self._clock_rate)
+        self._last_arrival = (measured, seen)
+        lag = self._arrival_lag + (time.monotonic() - seen) * self._clock_rate
+        return min(lag, MAX_LAG)
 
     # ---- outputs ---------------------------------------------------------------------
     def _publish(self, result, seen: float, measured: float, lag: float) -> None:
