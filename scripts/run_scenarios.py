@@ -9,7 +9,9 @@ Examples:
 
 ``--set`` overrides a parameter of the loop: ``mpc.<MpcConfig field>``, ``gait.<name>``,
 ``filter.<name>`` (command filter), ``estimator.<name>``, ``lowlevel.<LowLevelParams
-field>``, ``loop.<LoopParams field>`` (e.g. ``loop.schedule_delay=1``).
+field>``, ``loop.<LoopParams field>`` (e.g. ``loop.schedule_delay=1``, or
+``loop.plan_latency=0.02``: plans reach the low level 20 ms of sim time late, as in
+real time).
 """
 
 from __future__ import annotations

@@ -56,6 +56,10 @@ class LoopParams:
     #: the low level gets the sole wrenches of this many ticks earlier (with the plan of
     #: the tick itself), as a simulator that advances on the plan's arrival alone does
     wrench_delay: int = 0
+    #: sim time (s, a multiple of ``sensor_period``) from the state a plan and its sole
+    #: wrenches are computed from to their arrival at the low level, which runs the
+    #: previous plan and wrenches until then (a real-time pipeline); 0 = lockstep
+    plan_latency: float = 0.0
     sim: SimParams = field(default_factory=SimParams)
     mpc: MpcConfig = field(default_factory=MpcConfig)
     estimator: dict = field(default_factory=lambda: _defaults(ESTIMATOR_SCHEMA))
@@ -117,6 +121,10 @@ class StackLoop:
         self.command_filter = VelocityCommandFilter(p.command_filter)
         self.gait = GaitScheduler(p.gait)
         self._sensor_steps = round(p.sensor_period / self.sim.dt)
+        self._latency_samples = round(p.plan_latency / p.sensor_period)
+        if p.plan_latency < 0 or abs(self._latency_samples * p.sensor_period
+                                     - p.plan_latency) > 1e-9:
+            raise ValueError("plan_latency must be a non-negative multiple of sensor_period")
         self._samples_per_tick = round(p.control_period / p.sensor_period)
         self._soles = [self.sim.mj.site_id[s] for s in SOLE_FRAMES]
         self.reset()
@@ -127,6 +135,7 @@ class StackLoop:
         self.estimate = None
         self._schedules = []
         self._wrenches = []
+        self._in_flight = []
         self._feed_estimator()
 
     def _feed_estimator(self) -> None:
@@ -150,6 +159,7 @@ class StackLoop:
         for _ in range(self._samples_per_tick):
             self.sim.step(self._sensor_steps)
             self._feed_estimator()
+            self._deliver()
             peak = np.maximum(peak, np.abs(self.last_observation.v))
         obs, est, t = self.last_observation, self.estimate, self.sim.time
         self.command_filter.request(*profile(t), t)
@@ -170,14 +180,10 @@ class StackLoop:
         q, v = mpc_observation(self.robot, *base, joints_q, joints_v)
         cmd = filtered.command
         result = self.mpc.step(Observation(q, v), t, planned, (cmd.vx, cmd.vy, cmd.wz))
-        names, pos, vel = result.motor_trajectory()
-        ctl = self.sim.controller
-        ctl.accept_plan(result.t0, names, result.times - result.t0, pos, vel, [[]] * len(pos), t)
         self._wrenches.append((result.t0, result.sole_wrenches[0].copy()))
         del self._wrenches[:-1 - self.params.wrench_delay]
-        stamp, wrenches = self._wrenches[0]
-        for i, sole in enumerate(SOLE_FRAMES):
-            ctl.accept_wrench(sole, sole, stamp, wrenches[i], t)
+        self._in_flight.append((t + self.params.plan_latency, result, *self._wrenches[0]))
+        self._deliver()
         return TickRecord(
             t=t, command=(cmd.vx, cmd.vy, cmd.wz), true_position=obs.base_pos.copy(),
             true_velocity_world=rotation_from_quaternion(obs.base_quat_xyzw) @ obs.base_lin_vel,
@@ -196,6 +202,17 @@ class StackLoop:
             true_sole_force_z=np.array([obs.true_sole_wrench[s][2] for s in SOLE_FRAMES]),
             mpc_ok=result.ok, mpc_status=result.status, solve_time=result.solve_time,
             qp_iterations=result.qp_iterations, fallen=obs.fallen)
+
+    def _deliver(self) -> None:
+        """Hand the plans whose latency has elapsed to the simulator's low level."""
+        ctl, now = self.sim.controller, self.sim.time
+        while self._in_flight and self._in_flight[0][0] <= now + 1e-9:
+            _, result, stamp, wrenches = self._in_flight.pop(0)
+            names, pos, vel = result.motor_trajectory()
+            ctl.accept_plan(result.t0, names, result.times - result.t0, pos, vel,
+                            [[]] * len(pos), now)
+            for i, sole in enumerate(SOLE_FRAMES):
+                ctl.accept_wrench(sole, sole, stamp, wrenches[i], now)
 
     def run(self, duration: float, profile: Profile,
             pushes: dict[float, tuple[float, float, float]] | None = None,

@@ -1,0 +1,54 @@
+"""LoopParams.plan_latency: a plan and its sole wrenches reach the low level late.
+
+The low level must keep running the previous plan until the new one's latency has
+elapsed in sim time (the real-time node pipeline), then take it with its own stamp.
+"""
+
+import numpy as np
+import pytest
+
+from nao_locomotion.loop import LoopParams, StackLoop
+
+pytestmark = pytest.mark.timeout(120)
+
+
+def _stand(t):
+    return (0.0, 0.0, 0.0)
+
+
+def test_plan_arrives_a_latency_after_its_state():
+    loop = StackLoop(LoopParams(plan_latency=0.012))
+    ctl = loop.sim.controller
+    first = loop.tick(_stand)
+    assert ctl.plan is None, "no plan may arrive before its latency has elapsed"
+    second = loop.tick(_stand)
+    # The plan of the first tick, taken 12 ms (6 sensor samples) after its state.
+    assert ctl.plan.t0 == pytest.approx(first.t)
+    assert ctl.plan_received == pytest.approx(first.t + 0.012)
+    assert all(c.stamp == pytest.approx(first.t) for c in ctl.wrenches.values())
+    assert all(r == pytest.approx(first.t + 0.012) for r in ctl.wrench_received.values())
+    loop.tick(_stand)
+    assert ctl.plan.t0 == pytest.approx(second.t)
+    assert ctl.plan_received == pytest.approx(second.t + 0.012)
+
+
+def test_zero_latency_hands_the_plan_over_at_its_tick():
+    loop = StackLoop(LoopParams())
+    record = loop.tick(_stand)
+    assert loop.sim.controller.plan.t0 == pytest.approx(record.t)
+    assert loop.sim.controller.plan_received == pytest.approx(record.t)
+
+
+@pytest.mark.parametrize("latency", [-0.002, 0.003])
+def test_latency_off_the_sensor_grid_is_refused(latency):
+    with pytest.raises(ValueError, match="plan_latency"):
+        StackLoop(LoopParams(plan_latency=latency))
+
+
+def test_latency_changes_the_motion():
+    """Same seed, same commands: a late plan must move the robot differently."""
+    tracks = []
+    for latency in (0.0, 0.02):
+        loop = StackLoop(LoopParams(plan_latency=latency))
+        tracks.append(np.array([loop.tick(_stand).true_position for _ in range(25)]))
+    assert np.max(np.abs(tracks[0] - tracks[1])) > 1e-5
