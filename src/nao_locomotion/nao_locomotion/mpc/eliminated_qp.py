@@ -189,12 +189,13 @@ class EliminatedQp:
             add("q", []).append((kx, blocks["qx"][kx] + _mv(Mt, Rt[x]) + _mv(_tr(Sx), t[x])))
             add("S", []).append((kx, Tt[x] @ RMS[x]))
             add("A", []).append((kx, blocks["A"][kx] + B[x] @ Mx))
-            add("C", []).append((kx, Cg[x]))
-            add("D", []).append((kx, Dg[x]))
-            add("lg", []).append((kx, lg[x]))
-            add("ug", []).append((kx, ug[x]))
+            if Dg.shape[1]:  # (empty fields are not passed to HPIPM at all)
+                add("C", []).append((kx, Cg[x]))
+                add("D", []).append((kx, Dg[x]))
+                add("lg", []).append((kx, lg[x]))
+                add("ug", []).append((kx, ug[x]))
             dims["nx"][kx], dims["ng"][kx] = ndx, Dg.shape[1]
-        if first:  # node 0: rows on its fixed state alone are met or dropped
+        if first and Dg.shape[1]:  # node 0: rows on its fixed state alone are met or dropped
             keep = np.abs(Dg[0]).sum(axis=1) > 0
             add("D", []).append((ks[:1], Dg[:1, keep]))
             add("lg", []).append((ks[:1], lg[:1, keep]))

@@ -126,6 +126,7 @@ class HpipmOcpSolver:
         self._structs = {n: -(-a.ctypes.data // 64) * 64
                          for n, a in self._struct_memory.items()}
         self._arenas = {}
+        self._rows = np.arange(horizon + 1, dtype=np.uint64)
 
     def _memory(self, name: str, size: int) -> int:
         """A 64-byte aligned address of at least ``size`` bytes of the arena ``name``.
@@ -179,13 +180,14 @@ class HpipmOcpSolver:
         N = self.N
         qp, sol, arg, ws = self._create(dims)
         ptrs = np.zeros((len(FIELDS), N + 1), dtype=np.uint64)
-        keep = []
+        keep = []  # the arrays HPIPM reads from, alive until it has copied them
+        rows = self._rows
         for f, name in enumerate(FIELDS):
             for stages, values in self._batches(name, data):
                 if values[0].size == 0:
                     continue
                 keep.append(values)
-                ptrs[f, stages] = values.ctypes.data + values.strides[0] * np.arange(len(values))
+                ptrs[f, stages] = values.ctypes.data + values.strides[0] * rows[:len(values)]
         self.shim.nao_set_fields(N + 1, qp, len(FIELDS), self._set_fns, ptrs.ctypes.data)
         self.lib.d_ocp_qp_ipm_solve(qp, sol, arg, ws)
         status, iters = ctypes.c_int(), ctypes.c_int()
