@@ -9,8 +9,11 @@ are recorded; at a few ticks the
 same OCP is solved to convergence (Gauss-Newton SQP to 1e-9 and IPOPT, exact Hessian)
 and the RTI plan's distance to it is reported beside the times. Times are wall clock and
 thread CPU (the latter is what one core spends, less sensitive to other jobs on this shared
-machine; the load average is reported). Prints ONE JSON line. The QP alternatives are
-compared in ``bench_mpc_solvers.py``.
+machine; the load average is reported). ``closed_loop_walk``: the same figures for the
+MPC's ticks inside the whole in-process stack (MuJoCo, estimator, gait scheduler, low level;
+``nao_locomotion.loop``) walking at 0.2 m/s on the estimated state, where joint velocity
+limits bind — the ticks the node really solves. Prints ONE JSON line. The QP alternatives
+are compared in ``bench_mpc_solvers.py``.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from nao_locomotion.mpc.ipopt_reference import IpoptReference
 TICKS = 400
 REFERENCE_TICKS = (40, 80, 120, 240, 360)
 DOUBLE, SWING, HEIGHT = 0.1, 0.3, 0.02
+CLOSED_LOOP_S = 5.0  #: sim seconds of the in-process closed-loop walk
 
 
 def walking_schedule(t0: float, horizon: int, dt: float) -> ContactSchedule:
@@ -157,10 +161,48 @@ def run(config, ticks, reference_ticks=(), period=0.02):
     return figures
 
 
+def closed_loop(duration=CLOSED_LOOP_S, command=(0.2, 0.0, 0.0)):
+    """MPC ticks of the whole stack in one process (MuJoCo, estimator, gait, low level),
+    walking on the estimated state: what the node's ticks cost, unlike the model plant."""
+    from nao_locomotion.loop.scenarios import Scenario
+    from nao_locomotion.loop.stack_loop import StackLoop
+
+    scenario = Scenario("walk", duration, ((0.0, command),))
+    loop = StackLoop(scenario.loop_params(None))
+    mpc, step = loop.mpc, loop.mpc.step
+    wall, cpu, iters, failures = [], [], [], 0
+
+    def timed(*args, **kwargs):
+        nonlocal failures
+        start, cpu_start = time.perf_counter(), time.thread_time()
+        result = step(*args, **kwargs)
+        wall.append(1e3 * (time.perf_counter() - start))
+        cpu.append(1e3 * (time.thread_time() - cpu_start))
+        iters.append(result.qp_iterations)
+        failures += not result.ok
+        return result
+
+    mpc.step = timed
+    records = loop.run(scenario.duration + scenario.offset, scenario.request,
+                       pushes=scenario.push_times())
+    return {"command": list(command), "ticks": len(wall), "failures": failures,
+            "median_ms": round(float(np.median(wall)), 2),
+            "p95_ms": round(float(np.percentile(wall, 95)), 2),
+            "max_ms": round(float(np.max(wall)), 2),
+            "cpu_median_ms": round(float(np.median(cpu)), 2),
+            "cpu_p95_ms": round(float(np.percentile(cpu, 95)), 2),
+            "cpu_max_ms": round(float(np.max(cpu)), 2),
+            "qp_iterations_median": float(np.median(iters)),
+            "qp_iterations_p95": float(np.percentile(iters, 95)),
+            "qp_resolves": int(getattr(mpc.qp, "resolves", 0)),
+            "fell": bool(any(r.fallen for r in records))}
+
+
 def main():
     load = os.getloadavg()
     figures = run(MpcConfig(), TICKS, REFERENCE_TICKS)
     coarse = run(MpcConfig(horizon=12, dt=0.04), TICKS // 2)
+    walking = closed_loop()
     print(json.dumps({
         "bench": "mpc", "solver": "RTI: compiled Gauss-Newton linearisation + one QP "
         f"({figures['qp_solver']}, HPIPM {figures['qp_mode']})",
@@ -168,6 +210,7 @@ def main():
         "coarse_N12_dt0.04": {k: coarse[k] for k in (
             "median_ms", "p95_ms", "max_ms", "cpu_median_ms", "cpu_p95_ms", "qp_ms_median",
             "qp_iterations_median", "failures", "constraint_violation_max")},
+        "closed_loop_walk": walking,
         "load_average_before_after": [round(v, 2) for v in load + os.getloadavg()],
     }))
 

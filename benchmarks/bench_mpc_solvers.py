@@ -36,8 +36,8 @@ VARIANTS = {
     "eliminated_haswell_robust": ({"qp_solver": "eliminated", "qp_mode": "robust"}, "haswell"),
     "eliminated_haswell_balance": ({"qp_solver": "eliminated", "qp_mode": "balance"}, "haswell"),
     "eliminated_haswell_speed": ({"qp_solver": "eliminated", "qp_mode": "speed"}, "haswell"),
-    "eliminated_haswell_balance_all_rows": (
-        {"qp_solver": "eliminated", "qp_mode": "balance", "lazy_rows": False}, "haswell"),
+    "eliminated_haswell_balance_lazy_rows": (
+        {"qp_solver": "eliminated", "qp_mode": "balance", "lazy_rows": True}, "haswell"),
     "eliminated_haswell_balance_N12_dt0.04": (
         {"qp_solver": "eliminated", "qp_mode": "balance", "horizon": 12, "dt": 0.04}, "haswell"),
 }
@@ -55,7 +55,7 @@ def run_variant(overrides: dict, ticks: int) -> dict:
     from nao_locomotion.mpc.structured_qp import StructuredQp
 
     overrides = dict(overrides)
-    lazy = overrides.pop("lazy_rows", True)
+    lazy = overrides.pop("lazy_rows", False)
     config = MpcConfig(**overrides)
     start = time.perf_counter()
     mpc = CentroidalMPC(config)

@@ -41,10 +41,12 @@ def reference(ocp):
     return StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=200, tol=1e-9, mode="robust")
 
 
-def test_eliminated_qp_has_the_full_qps_solution(qps):
+@pytest.mark.parametrize("lazy", [False, True])
+def test_eliminated_qp_has_the_full_qps_solution(qps, lazy):
     ocp, captured = qps
     ref = reference(ocp)
-    eliminated = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100)
+    eliminated = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100,
+                              lazy_input_rows=lazy)
     for args in captured:
         full, reduced = ref.solve_stages(*args), eliminated.solve_stages(*args)
         assert full.success and reduced.success, (full.status, reduced.status)
@@ -68,7 +70,8 @@ def test_lazy_joint_velocity_rows_are_exact_when_limits_bind(qps):
     uu[1:, :ocp.nj] = np.minimum(uu[1:, :ocp.nj], limit)
     args = (blocks, lx, ux, lu, uu, lg, ug)
     full = reference(ocp).solve_stages(*args)
-    lazy = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100)
+    lazy = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100,
+                        lazy_input_rows=True)
     reduced = lazy.solve_stages(*args)
     assert full.success and reduced.success, (full.status, reduced.status)
     assert lazy.resolves >= 1  # the step without the rows broke a limit

@@ -88,10 +88,14 @@ class EliminatedQp:
         inf: a bound at or beyond ±inf is absent. mode / max_iter / tol: HPIPM settings.
         rank_tol: relative singular value below which an equality row set is rank deficient.
         lazy_input_rows: add the bounds of eliminated inputs as rows only where violated.
+            Off by default: on estimated states in closed loop the joint velocity limits
+            bind at most ticks, and the lazy scheme then solved three QPs instead of one
+            (walking at 0.2 m/s in MuJoCo: 3 QPs on 208 of 250 ticks, 20 ms median per tick
+            against 8.8 ms with all rows). It pays only where the limits never bind.
     """
 
     def __init__(self, horizon: int, ndx: int, nu: int, ng: int, *, max_iter=50, tol=1e-6,
-                 inf=1e4, mode="balance", rank_tol=1e-9, lazy_input_rows=True):
+                 inf=1e4, mode="balance", rank_tol=1e-9, lazy_input_rows=False):
         self.N, self.ndx, self.nu, self.ng = horizon, ndx, nu, ng
         self.nz = horizon * (ndx + nu) + ndx
         self.na = horizon * (ndx + ng)
