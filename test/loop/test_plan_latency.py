@@ -17,7 +17,7 @@ def _stand(t):
 
 
 def test_plan_arrives_a_latency_after_its_state():
-    loop = StackLoop(LoopParams(plan_latency=0.012))
+    loop = StackLoop(LoopParams(plan_latency=0.012, latency_compensation="none"))
     ctl = loop.sim.controller
     first = loop.tick(_stand)
     assert ctl.plan is None, "no plan may arrive before its latency has elapsed"
@@ -30,6 +30,16 @@ def test_plan_arrives_a_latency_after_its_state():
     loop.tick(_stand)
     assert ctl.plan.t0 == pytest.approx(second.t)
     assert ctl.plan_received == pytest.approx(second.t + 0.012)
+
+
+def test_compensated_plan_is_stamped_at_its_arrival():
+    loop = StackLoop(LoopParams(plan_latency=0.012))
+    first = loop.tick(_stand)
+    loop.tick(_stand)
+    ctl = loop.sim.controller
+    assert ctl.plan.t0 == pytest.approx(first.t + 0.012)
+    assert ctl.plan_received == pytest.approx(first.t + 0.012)
+    assert all(c.stamp == pytest.approx(first.t + 0.012) for c in ctl.wrenches.values())
 
 
 def test_zero_latency_hands_the_plan_over_at_its_tick():
@@ -45,10 +55,15 @@ def test_latency_off_the_sensor_grid_is_refused(latency):
         StackLoop(LoopParams(plan_latency=latency))
 
 
+def test_unknown_compensation_is_refused():
+    with pytest.raises(ValueError, match="latency_compensation"):
+        StackLoop(LoopParams(latency_compensation="smith"))
+
+
 def test_latency_changes_the_motion():
     """Same seed, same commands: a late plan must move the robot differently."""
     tracks = []
     for latency in (0.0, 0.02):
-        loop = StackLoop(LoopParams(plan_latency=latency))
+        loop = StackLoop(LoopParams(plan_latency=latency, latency_compensation="none"))
         tracks.append(np.array([loop.tick(_stand).true_position for _ in range(25)]))
     assert np.max(np.abs(tracks[0] - tracks[1])) > 1e-5

@@ -29,6 +29,11 @@ from nao_locomotion.gait import (
     GaitScheduler,
     VelocityCommandFilter,
 )
+from nao_locomotion.loop.latency_compensation import (
+    MODES,
+    LatencyCompensator,
+    constant_velocity,
+)
 from nao_locomotion.loop.mpc_observation import mpc_observation
 from nao_locomotion.loop.schedule_alignment import align_schedule
 from nao_locomotion.model import MOTOR_JOINTS, SOLE_FRAMES
@@ -60,6 +65,11 @@ class LoopParams:
     #: wrenches are computed from to their arrival at the low level, which runs the
     #: previous plan and wrenches until then (a real-time pipeline); 0 = lockstep
     plan_latency: float = 0.0
+    #: how the MPC accounts for ``plan_latency`` (:mod:`latency_compensation`):
+    #: "committed_plan" (solve from the state predicted with the plans already sent,
+    #: stamp t_k + latency), "none" (solve from the measured state, stamp t_k),
+    #: "constant_velocity" (q + v latency, stamp t_k + latency)
+    latency_compensation: str = "committed_plan"
     sim: SimParams = field(default_factory=SimParams)
     mpc: MpcConfig = field(default_factory=MpcConfig)
     estimator: dict = field(default_factory=lambda: _defaults(ESTIMATOR_SCHEMA))
@@ -125,12 +135,16 @@ class StackLoop:
         if p.plan_latency < 0 or abs(self._latency_samples * p.sensor_period
                                      - p.plan_latency) > 1e-9:
             raise ValueError("plan_latency must be a non-negative multiple of sensor_period")
+        if p.latency_compensation not in MODES:
+            raise ValueError(f"latency_compensation must be one of {MODES}")
+        self.compensator = LatencyCompensator(self.mpc.model)
         self._samples_per_tick = round(p.control_period / p.sensor_period)
         self._soles = [self.sim.mj.site_id[s] for s in SOLE_FRAMES]
         self.reset()
 
     def reset(self) -> None:
-        for part in (self.sim, self.mpc, self.estimator, self.command_filter, self.gait):
+        for part in (self.sim, self.mpc, self.estimator, self.command_filter, self.gait,
+                     self.compensator):
             part.reset()
         self.estimate = None
         self._schedules = []
@@ -168,8 +182,6 @@ class StackLoop:
         schedule = self.gait.step(GaitObservation(filtered, contact), t)
         self._schedules.append(schedule)
         del self._schedules[:-1 - self.params.schedule_delay]
-        planned = align_schedule(self._schedules[0], t, self.mpc.config.dt,
-                                 self.mpc.config.horizon)
         joints_q = dict(zip(MOTOR_JOINTS, obs.q, strict=True))
         joints_v = dict(zip(MOTOR_JOINTS, obs.v, strict=True))
         if self.params.use_ground_truth:
@@ -178,8 +190,12 @@ class StackLoop:
             base = (est.position, est.orientation, est.linear_velocity_torso,
                     est.angular_velocity_torso)
         q, v = mpc_observation(self.robot, *base, joints_q, joints_v)
+        q, v, t_plan = self._compensated(q, v, t)
+        planned = align_schedule(self._schedules[0], t_plan, self.mpc.config.dt,
+                                 self.mpc.config.horizon)
         cmd = filtered.command
-        result = self.mpc.step(Observation(q, v), t, planned, (cmd.vx, cmd.vy, cmd.wz))
+        result = self.mpc.step(Observation(q, v), t_plan, planned, (cmd.vx, cmd.vy, cmd.wz))
+        self.compensator.commit(result, t + self.params.plan_latency)
         self._wrenches.append((result.t0, result.sole_wrenches[0].copy()))
         del self._wrenches[:-1 - self.params.wrench_delay]
         self._in_flight.append((t + self.params.plan_latency, result, *self._wrenches[0]))
@@ -202,6 +218,20 @@ class StackLoop:
             true_sole_force_z=np.array([obs.true_sole_wrench[s][2] for s in SOLE_FRAMES]),
             mpc_ok=result.ok, mpc_status=result.status, solve_time=result.solve_time,
             qp_iterations=result.qp_iterations, fallen=obs.fallen)
+
+    def _compensated(self, q: np.ndarray, v: np.ndarray, t: float):
+        """(q, v, t_plan): the MPC's start state and time under the latency compensation."""
+        p = self.params
+        if p.latency_compensation == "none" or p.plan_latency == 0.0:
+            return q, v, t
+        if p.latency_compensation == "constant_velocity":
+            return (*constant_velocity(self.robot.model, q, v, p.plan_latency),
+                    t + p.plan_latency)
+        try:
+            x0 = self.mpc.initial_state(Observation(q, v))
+        except ValueError:
+            return q, v, t  # the MPC reports the bad state itself
+        return (*self.compensator.predict(x0, t, p.plan_latency), t + p.plan_latency)
 
     def _deliver(self) -> None:
         """Hand the plans whose latency has elapsed to the simulator's low level."""
