@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from nao_locomotion.loop import LoopParams, StackLoop
+from nao_locomotion.loop.plan_delivery import PlanDelivery
 
 pytestmark = pytest.mark.timeout(120)
 
@@ -67,3 +68,19 @@ def test_latency_changes_the_motion():
         loop = StackLoop(LoopParams(plan_latency=latency, latency_compensation="none"))
         tracks.append(np.array([loop.tick(_stand).true_position for _ in range(25)]))
     assert np.max(np.abs(tracks[0] - tracks[1])) > 1e-5
+
+
+def test_jittered_arrivals_stay_on_the_grid_within_bounds_and_in_order():
+    delivery = PlanDelivery(0.01, 0.04, 0.002, seed=3)
+    ticks = 0.02 * np.arange(1, 200)
+    arrivals = np.array([delivery.send(None, t, np.zeros((2, 6)), t) for t in ticks])
+    late = arrivals - ticks
+    assert np.all(np.diff(arrivals) >= 0.0)
+    assert late.min() >= 0.01 - 1e-12 and late.max() <= 0.05 + 1e-12
+    np.testing.assert_allclose(late / 0.002, np.round(late / 0.002), atol=1e-6)
+    assert len(np.unique(np.round(late, 6))) > 10
+    # A draw 20 ms+ shorter than the previous one waits for it (no overtaking).
+    assert np.any(np.diff(arrivals) == 0.0)
+    delivery.reset()
+    again = [delivery.send(None, t, np.zeros((2, 6)), t) for t in ticks]
+    np.testing.assert_array_equal(again, arrivals)

@@ -5,7 +5,9 @@ publishing a sensor sample every ``sensor_period`` (2 ms) to the estimator, exac
 ``mujoco_sim`` feeds ``state_estimator`` over topics; at t_k the command filter and the
 gait scheduler produce the schedule, the MPC solves from the estimate, and its plan and
 sole wrenches go to the simulator's low level, which follows them until the next tick —
-the order the lockstep nodes run in. The MPC never sees ground truth unless
+the order the lockstep nodes run in. With ``plan_latency`` (real time) they reach the
+low level later (:mod:`plan_delivery`) and the MPC starts from the state predicted over
+that latency (:mod:`latency_compensation`). The MPC never sees ground truth unless
 ``use_ground_truth`` is set (a diagnostic switch, off by default).
 """
 
@@ -35,6 +37,7 @@ from nao_locomotion.loop.latency_compensation import (
     constant_velocity,
 )
 from nao_locomotion.loop.mpc_observation import mpc_observation
+from nao_locomotion.loop.plan_delivery import PlanDelivery
 from nao_locomotion.loop.schedule_alignment import align_schedule
 from nao_locomotion.model import MOTOR_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
@@ -65,11 +68,17 @@ class LoopParams:
     #: wrenches are computed from to their arrival at the low level, which runs the
     #: previous plan and wrenches until then (a real-time pipeline); 0 = lockstep
     plan_latency: float = 0.0
+    #: extra latency per tick, uniform on [0, this] on the sensor grid (s), seeded by the
+    #: IMU noise seed; arrivals keep their order
+    plan_latency_jitter: float = 0.0
     #: how the MPC accounts for ``plan_latency`` (:mod:`latency_compensation`):
     #: "committed_plan" (solve from the state predicted with the plans already sent,
     #: stamp t_k + latency), "none" (solve from the measured state, stamp t_k),
     #: "constant_velocity" (q + v latency, stamp t_k + latency)
     latency_compensation: str = "committed_plan"
+    #: latency the compensation predicts over (s); None = the mean of the real one (the
+    #: node's running estimate of its lag)
+    compensation_latency: float | None = None
     sim: SimParams = field(default_factory=SimParams)
     mpc: MpcConfig = field(default_factory=MpcConfig)
     estimator: dict = field(default_factory=lambda: _defaults(ESTIMATOR_SCHEMA))
@@ -131,10 +140,10 @@ class StackLoop:
         self.command_filter = VelocityCommandFilter(p.command_filter)
         self.gait = GaitScheduler(p.gait)
         self._sensor_steps = round(p.sensor_period / self.sim.dt)
-        self._latency_samples = round(p.plan_latency / p.sensor_period)
-        if p.plan_latency < 0 or abs(self._latency_samples * p.sensor_period
-                                     - p.plan_latency) > 1e-9:
-            raise ValueError("plan_latency must be a non-negative multiple of sensor_period")
+        self.delivery = PlanDelivery(p.plan_latency, p.plan_latency_jitter, p.sensor_period,
+                                     p.sim.imu.seed)
+        self._ahead = (self.delivery.mean_latency if p.compensation_latency is None
+                       else p.compensation_latency)
         if p.latency_compensation not in MODES:
             raise ValueError(f"latency_compensation must be one of {MODES}")
         self.compensator = LatencyCompensator(self.mpc.model)
@@ -144,12 +153,11 @@ class StackLoop:
 
     def reset(self) -> None:
         for part in (self.sim, self.mpc, self.estimator, self.command_filter, self.gait,
-                     self.compensator):
+                     self.compensator, self.delivery):
             part.reset()
         self.estimate = None
         self._schedules = []
         self._wrenches = []
-        self._in_flight = []
         self._feed_estimator()
 
     def _feed_estimator(self) -> None:
@@ -173,7 +181,7 @@ class StackLoop:
         for _ in range(self._samples_per_tick):
             self.sim.step(self._sensor_steps)
             self._feed_estimator()
-            self._deliver()
+            self.delivery.deliver(self.sim.controller, self.sim.time)
             peak = np.maximum(peak, np.abs(self.last_observation.v))
         obs, est, t = self.last_observation, self.estimate, self.sim.time
         self.command_filter.request(*profile(t), t)
@@ -195,11 +203,11 @@ class StackLoop:
                                  self.mpc.config.horizon)
         cmd = filtered.command
         result = self.mpc.step(Observation(q, v), t_plan, planned, (cmd.vx, cmd.vy, cmd.wz))
-        self.compensator.commit(result, t + self.params.plan_latency)
+        self.compensator.commit(result, t + self._ahead)
         self._wrenches.append((result.t0, result.sole_wrenches[0].copy()))
         del self._wrenches[:-1 - self.params.wrench_delay]
-        self._in_flight.append((t + self.params.plan_latency, result, *self._wrenches[0]))
-        self._deliver()
+        self.delivery.send(result, *self._wrenches[0], t)
+        self.delivery.deliver(self.sim.controller, t)
         return TickRecord(
             t=t, command=(cmd.vx, cmd.vy, cmd.wz), true_position=obs.base_pos.copy(),
             true_velocity_world=rotation_from_quaternion(obs.base_quat_xyzw) @ obs.base_lin_vel,
@@ -222,27 +230,16 @@ class StackLoop:
     def _compensated(self, q: np.ndarray, v: np.ndarray, t: float):
         """(q, v, t_plan): the MPC's start state and time under the latency compensation."""
         p = self.params
-        if p.latency_compensation == "none" or p.plan_latency == 0.0:
+        ahead = self._ahead
+        if p.latency_compensation == "none" or ahead <= 0.0:
             return q, v, t
         if p.latency_compensation == "constant_velocity":
-            return (*constant_velocity(self.robot.model, q, v, p.plan_latency),
-                    t + p.plan_latency)
+            return (*constant_velocity(self.robot.model, q, v, ahead), t + ahead)
         try:
             x0 = self.mpc.initial_state(Observation(q, v))
         except ValueError:
             return q, v, t  # the MPC reports the bad state itself
-        return (*self.compensator.predict(x0, t, p.plan_latency), t + p.plan_latency)
-
-    def _deliver(self) -> None:
-        """Hand the plans whose latency has elapsed to the simulator's low level."""
-        ctl, now = self.sim.controller, self.sim.time
-        while self._in_flight and self._in_flight[0][0] <= now + 1e-9:
-            _, result, stamp, wrenches = self._in_flight.pop(0)
-            names, pos, vel = result.motor_trajectory()
-            ctl.accept_plan(result.t0, names, result.times - result.t0, pos, vel,
-                            [[]] * len(pos), now)
-            for i, sole in enumerate(SOLE_FRAMES):
-                ctl.accept_wrench(sole, sole, stamp, wrenches[i], now)
+        return (*self.compensator.predict(x0, t, ahead), t + ahead)
 
     def run(self, duration: float, profile: Profile,
             pushes: dict[float, tuple[float, float, float]] | None = None,
