@@ -145,6 +145,12 @@ class EliminatedQp:
 
     def _reduce_group(self, ks, factors, blocks, lu, uu, lo, hi, fixed, eq, ineq, bounded,
                       input_rows, touched, data, dims, maps):
+        """One batch of stages sharing a pattern: the reduced stage QP and its map to δu.
+
+        δu = M δx + T v + t where M is non-zero only on the rows J of the inputs the
+        equalities touch (M_J = −P C_e) and T = [V0 on rows J | unit columns on rows K]:
+        the products below use that structure (J and K blocks) rather than dense M and T.
+        """
         G, nu, ndx = len(ks), self.nu, self.ndx
         B, b, C, D = blocks["B"][ks], blocks["b"][ks], blocks["C"][ks], blocks["D"][ks]
         R, S, qu = blocks["R"][ks], blocks["S"][ks], blocks["qu"][ks]
@@ -153,23 +159,35 @@ class EliminatedQp:
         De, Ce = D[:, eq], C[:, eq]
         de = lo[:, eq] - _mv(De, t)
         J, K = np.flatnonzero(touched), np.flatnonzero(~fixed & ~touched)
-        M = np.zeros((G, nu, ndx))
         P, V0, left = factors
         if P is not None:
-            M[:, J] = -P @ Ce
+            MJ = -P @ Ce
             t[:, J] = _mv(P, de)
+        else:
+            MJ = np.zeros((G, len(J), ndx))
+        M = np.zeros((G, nu, ndx))
+        M[:, J] = MJ
         nw = V0.shape[2]
         nv = nw + len(K)
         T = np.zeros((G, nu, nv))
         T[:, J, :nw] = V0
         T[:, K, nw + np.arange(len(K))] = 1.0
+        V0t = _tr(V0)
+
+        def times_T(X):  # X (G, m, nu) @ T
+            return np.concatenate([X[:, :, J] @ V0, X[:, :, K]], axis=2)
+
+        def T_times(X, stages=slice(None)):  # Tᵀ @ X, X (stages, nu, m)
+            return np.concatenate([V0t[stages] @ X[:, J], X[:, K]], axis=1)
+
         rows = []  # (C, D, lower, upper) of the reduced stage's general rows
         if left.shape[1]:  # equalities the inputs cannot meet: rows on the state
             rhs = _mv(left, de)
             rows.append((left @ Ce, np.zeros((G, left.shape[1], nv)), rhs, rhs))
         if ineq.any():
-            Dt = _mv(D[:, ineq], t)
-            rows.append((C[:, ineq] + D[:, ineq] @ M, D[:, ineq] @ T, lo[:, ineq] - Dt,
+            Di = D[:, ineq]
+            Dt = _mv(Di, t)
+            rows.append((C[:, ineq] + Di[:, :, J] @ MJ, times_T(Di), lo[:, ineq] - Dt,
                          hi[:, ineq] - Dt))
         Jb = J[input_rows[J]]
         if len(Jb):  # bounds of eliminated inputs become rows
@@ -178,21 +196,21 @@ class EliminatedQp:
             rows.append((np.zeros((G, 0, ndx)), np.zeros((G, 0, nv)), np.zeros((G, 0)),
                          np.zeros((G, 0))))
         Cg, Dg, lg, ug = (np.concatenate([r[i] for r in rows], axis=1) for i in range(4))
-        Tt = _tr(T)
-        RMS = R @ M + S  # ∂²/∂u∂x of the stage cost after δu = M δx + T v + t
+        RMS = R[:, :, J] @ MJ + S  # ∂²/∂u∂x of the stage cost after the substitution
         Rt = _mv(R, t) + qu
         add = data.setdefault
         # Node 0 is the pinned estimate (no state variable); stages come sorted.
         first = 1 if ks[0] == 0 else 0
         x = slice(first, None)
         if first < G:
-            kx, Mx, Sx = ks[x], M[x], S[x]
-            Mt = _tr(Mx)
-            MtRMS = Mt @ RMS[x]
-            add("Q", []).append((kx, blocks["Q"][kx] + MtRMS + _tr(Mt @ Sx)))
-            add("q", []).append((kx, blocks["qx"][kx] + _mv(Mt, Rt[x]) + _mv(_tr(Sx), t[x])))
-            add("S", []).append((kx, Tt[x] @ RMS[x]))
-            add("A", []).append((kx, blocks["A"][kx] + B[x] @ Mx))
+            kx, MJx = ks[x], MJ[x]
+            MJt = _tr(MJx)
+            add("Q", []).append((kx, blocks["Q"][kx] + MJt @ RMS[x][:, J]
+                                 + _tr(MJt @ S[x][:, J])))
+            add("q", []).append((kx, blocks["qx"][kx] + _mv(MJt, Rt[x][:, J])
+                                 + _mv(_tr(S[x]), t[x])))
+            add("S", []).append((kx, T_times(RMS[x], x)))
+            add("A", []).append((kx, blocks["A"][kx] + B[x][:, :, J] @ MJx))
             if Dg.shape[1]:  # (empty fields are not passed to HPIPM at all)
                 add("C", []).append((kx, Cg[x]))
                 add("D", []).append((kx, Dg[x]))
@@ -205,9 +223,9 @@ class EliminatedQp:
             add("lg", []).append((ks[:1], lg[:1, keep]))
             add("ug", []).append((ks[:1], ug[:1, keep]))
             dims["ng"][0] = int(keep.sum())
-        add("R", []).append((ks, Tt @ R @ T))
-        add("r", []).append((ks, _mv(Tt, Rt)))
-        add("B", []).append((ks, B @ T))
+        add("R", []).append((ks, times_T(T_times(R))))
+        add("r", []).append((ks, np.concatenate([_mv(V0t, Rt[:, J]), Rt[:, K]], axis=1)))
+        add("B", []).append((ks, times_T(B)))
         add("b", []).append((ks, b + _mv(B, t)))
         ob = np.flatnonzero(bounded[K])
         add("idxbu", []).append((ks, np.broadcast_to(nw + ob, (G, len(ob)))))
