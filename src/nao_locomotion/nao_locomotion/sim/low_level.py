@@ -9,6 +9,11 @@ Modes (``LowLevelParams.mode``):
 * ``position``: stiff NAO-like servos ``tau = Kp_s (q_target - q) - Kd_s v`` tracking
   ``q_target = q_plan(t) + tau_ff / Kp_s`` (the feed-forward as a target offset).
 
+Timing: a plan or wrench stamped later than its arrival (a real-time MPC stamps it at
+the time it expects it to take effect, see ``loop.latency_compensation``) waits until
+its stamp while the current one keeps running; one stamped at or before its arrival
+takes effect at once (lockstep).
+
 Hold: before any plan, and when the watchdog trips (no valid plan for
 ``command_timeout`` s of sim time), the servos hold a posture (the nominal standing
 pose, resp. the plan's posture at the moment it went stale) with the static
@@ -96,6 +101,9 @@ class LowLevelController:
         self.plan_received = -np.inf
         self.wrenches: dict[str, SoleWrenchCommand] = {}
         self.wrench_received: dict[str, float] = {}
+        #: received ahead of their stamps, in stamp order
+        self.pending_plans: list[JointPlan] = []
+        self.pending_wrenches: dict[str, list[SoleWrenchCommand]] = {s: [] for s in SOLE_FRAMES}
         self.hold_q = self.nominal.copy()
         self.watchdog_tripped = False
 
@@ -104,10 +112,15 @@ class LowLevelController:
         """Validate and take a plan received at sim time ``t_now``; returns warnings."""
         plan = joint_plan(t0, joint_names, times, positions, velocities, accelerations,
                           self.nominal, self.lower, self.upper, self.vmax)
-        if self.plan is not None and plan.t0 < self.plan.t0:
+        latest = self.pending_plans[-1] if self.pending_plans else self.plan
+        if latest is not None and plan.t0 < latest.t0:
             raise CommandError(f"plan stamped {plan.t0:.3f} s is older than the current one")
-        self.plan = plan
         self.plan_received = t_now
+        if plan.t0 > t_now + 1e-9 and not self.holding:
+            self.pending_plans.append(plan)
+            return plan.warnings
+        self.pending_plans.clear()
+        self.plan = plan
         if self.watchdog_tripped:
             self.events.append("valid plan again: leaving hold")
             self.watchdog_tripped = False
@@ -118,9 +131,22 @@ class LowLevelController:
         """Validate and take a sole wrench command; returns warnings."""
         cmd, warnings = sole_wrench_command(sole, frame_id, stamp, wrench,
                                             self.params.max_sole_force)
-        self.wrenches[sole] = cmd
         self.wrench_received[sole] = t_now
+        pending = self.pending_wrenches[sole]
+        if stamp > t_now + 1e-9 and sole in self.wrenches:
+            pending.append(cmd)
+        else:
+            pending.clear()
+            self.wrenches[sole] = cmd
         return warnings
+
+    def _promote(self, t: float) -> None:
+        """Let the plans and wrenches whose stamps have come take effect."""
+        while self.pending_plans and self.pending_plans[0].t0 <= t + 1e-9:
+            self.plan = self.pending_plans.pop(0)
+        for sole, pending in self.pending_wrenches.items():
+            while pending and pending[0].stamp <= t + 1e-9:
+                self.wrenches[sole] = pending.pop(0)
 
     @property
     def holding(self) -> bool:
@@ -144,6 +170,7 @@ class LowLevelController:
 
     def step(self, state: JointState, t: float) -> np.ndarray:
         """Motor torques (25,) in N·m for the measured ``state`` at sim time ``t`` (s)."""
+        self._promote(t)
         self._check_watchdog(t)
         p = self.params
         if self.holding:
