@@ -12,6 +12,7 @@ import pytest
 from nao_locomotion.loop.latency_compensation import (
     CommittedPlan,
     LatencyCompensator,
+    LatencyEstimate,
     constant_velocity,
 )
 from nao_locomotion.model import load_robot_model
@@ -97,3 +98,15 @@ def test_constant_velocity_moves_the_base_only_by_its_velocity(robot):
     assert q1[0] - q[0] == pytest.approx(0.01)
     np.testing.assert_allclose(q1[1:], q[1:], atol=1e-12)
     np.testing.assert_array_equal(v1, v)
+
+
+def test_latency_estimate_is_a_capped_upper_quantile_of_recent_lags():
+    est = LatencyEstimate(window=4, quantile=0.75, max_latency=0.1)
+    assert est.value == 0.0
+    for lag in (0.5, 0.01, float("nan"), -1.0, 0.02, 0.03):
+        est.update(lag)
+    # Kept: 0.1 (capped), 0.01, 0.02, 0.03; the 75 % quantile of those.
+    assert est.value == pytest.approx(np.quantile([0.1, 0.01, 0.02, 0.03], 0.75))
+    for lag in (0.04, 0.04, 0.04, 0.04):
+        est.update(lag)
+    assert est.value == pytest.approx(0.04)

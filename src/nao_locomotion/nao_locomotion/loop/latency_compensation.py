@@ -15,6 +15,10 @@ its planned forces, configuration change along its planned motion) to the measur
 so a plan's offset from the measurement cancels. Before any plan the robot is taken to
 hold still.
 
+Stamping ``t + δ`` with δ an upper quantile of the measured latency (:class:`LatencyEstimate`)
+keeps the prediction right under jitter: the low level holds a plan that arrives before its
+stamp until then (``sim.low_level``), so most plans take effect exactly at ``t + δ``.
+
 Constant-velocity prediction (``q ⊕ v δ``, h unchanged) ignores the committed forces and
 joint motion; it is kept as ``constant_velocity`` for comparison.
 """
@@ -136,3 +140,34 @@ def constant_velocity(model: pin.Model, q: np.ndarray, v: np.ndarray, latency: f
                       ) -> tuple[np.ndarray, np.ndarray]:
     """(q ⊕ v latency, v): the prediction the node's ``compensate_latency`` makes."""
     return pin.integrate(model, q, v * latency), v
+
+
+class LatencyEstimate:
+    """Running upper quantile of the measured plan latency (s), the δ to predict over.
+
+    Args:
+        window: number of recent latencies kept.
+        quantile: fraction of them the estimate covers (0.75: three plans in four arrive
+            before their stamp and wait for it).
+        max_latency: cap (s): beyond it the estimate is stale anyway.
+    """
+
+    def __init__(self, window: int = 50, quantile: float = 0.75, max_latency: float = 0.1):
+        if window < 1 or not 0.0 <= quantile <= 1.0 or max_latency < 0.0:
+            raise ValueError("window >= 1, quantile in [0, 1], max_latency >= 0 required")
+        self.window, self.quantile, self.max_latency = window, quantile, max_latency
+        self.reset()
+
+    def reset(self) -> None:
+        self._lags: list[float] = []
+
+    def update(self, latency: float) -> None:
+        """Add one measured latency (s); non-finite or negative values are ignored."""
+        if np.isfinite(latency) and latency >= 0.0:
+            self._lags.append(min(float(latency), self.max_latency))
+            del self._lags[:-self.window]
+
+    @property
+    def value(self) -> float:
+        """The estimate (s); 0 before any measurement (no compensation)."""
+        return float(np.quantile(self._lags, self.quantile)) if self._lags else 0.0

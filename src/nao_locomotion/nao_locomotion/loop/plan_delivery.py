@@ -35,9 +35,9 @@ class PlanDelivery:
         self._seed = seed
         self.reset()
 
-    @property
-    def mean_latency(self) -> float:
-        return self.latency + 0.5 * self._jitter_samples * self.sensor_period
+    def latency_quantile(self, fraction: float) -> float:
+        """The latency (s) that ``fraction`` of the ticks do not exceed (uniform jitter)."""
+        return self.latency + fraction * self._jitter_samples * self.sensor_period
 
     def reset(self) -> None:
         self._rng = np.random.default_rng(self._seed)

@@ -76,8 +76,9 @@ class LoopParams:
     #: stamp t_k + latency), "none" (solve from the measured state, stamp t_k),
     #: "constant_velocity" (q + v latency, stamp t_k + latency)
     latency_compensation: str = "committed_plan"
-    #: latency the compensation predicts over (s); None = the mean of the real one (the
-    #: node's running estimate of its lag)
+    #: latency the compensation predicts over and stamps plans at (s); None = the upper
+    #: quartile of the real one (earlier plans wait for their stamp at the low level, so
+    #: most ticks then take effect exactly as predicted)
     compensation_latency: float | None = None
     sim: SimParams = field(default_factory=SimParams)
     mpc: MpcConfig = field(default_factory=MpcConfig)
@@ -142,7 +143,7 @@ class StackLoop:
         self._sensor_steps = round(p.sensor_period / self.sim.dt)
         self.delivery = PlanDelivery(p.plan_latency, p.plan_latency_jitter, p.sensor_period,
                                      p.sim.imu.seed)
-        self._ahead = (self.delivery.mean_latency if p.compensation_latency is None
+        self._ahead = (self.delivery.latency_quantile(0.75) if p.compensation_latency is None
                        else p.compensation_latency)
         if p.latency_compensation not in MODES:
             raise ValueError(f"latency_compensation must be one of {MODES}")
