@@ -75,6 +75,10 @@ def node_spec(package: str, name: str, configs: pathlib.Path, lockstep: bool,
             args += ["-p", f"max_controller_lag:={max_controller_lag}"]
     else:
         args += ["-p", "use_sim_time:=true"]
+    # Where the plan meets a latency (real time not bounded to zero lag), the MPC starts
+    # from the state the plans already sent lead to; with none it must not predict.
+    if name == "centroidal_mpc" and not lockstep and max_controller_lag != 0.0:
+        args += ["-p", "compensate_latency:=true"]
     # Pure wall clock: let a lagging estimator drop old samples rather than fuse a
     # backlog (lockstep and bounded real time need not: the simulator waits).
     if name == "state_estimator" and not lockstep and max_controller_lag < 0.0:

@@ -37,6 +37,7 @@ from visualization_msgs.msg import MarkerArray
 
 from nao_locomotion.gait import ContactSchedule
 from nao_locomotion.loop import align_schedule, mpc_observation
+from nao_locomotion.loop.latency_compensation import LatencyCompensator, LatencyEstimate
 from nao_locomotion.model import CORNER_FRAMES, MOTOR_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc import CentroidalMPC, Observation, config_from_parameters, mpc_schema
 from nao_locomotion.parameters import Param
@@ -72,9 +73,10 @@ TICK_SCHEMA: tuple[Param, ...] = (
     Param("fall_tilt", 0.8, "rad",
           "estimated torso tilt beyond which the robot is taken as fallen", 0.1, 3.2),
     Param("compensate_latency", False, "",
-          "plan from the state predicted over the measured latency (clock in use, from the "
-          "estimate's stamp to the plan's publication; real-time runs only: in lockstep "
-          "the simulator waits for the plan)"),
+          "plan from the state the plans already sent lead to over the measured latency "
+          "(upper quartile of the clock time from the estimate's stamp to the plan's "
+          "publication, at most 40 ms), stamped there; for real time with a latency (pure "
+          "wall clock or a simulator lag bound > 0): in lockstep there is none"),
 )
 NODE_SCHEMA: tuple[Param, ...] = (*TICK_SCHEMA, *mpc_schema())
 #: Latest-only inputs: a tick always uses the newest estimate, never a queued old one.
@@ -82,8 +84,9 @@ LATEST = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                     history=HistoryPolicy.KEEP_LAST)
 
 
-#: Longest latency the plan is predicted over (s): beyond it the estimate is stale anyway.
-MAX_LAG = 0.1
+#: Longest latency the plan is predicted over (s): in-process, full compensation beyond
+#: 40 ms fell (docs/walking.md, real time).
+MAX_LAG = 0.04
 
 
 def _tilt(quat_xyzw: np.ndarray) -> float:
@@ -112,7 +115,8 @@ class CentroidalMpcNode(Node):
         self._pending: tuple[float, float] | None = None  # (tick time, wall time seen)
         self._next_tick = -np.inf
         self._fallen = False
-        self._expected_lag = 0.0  # running mean of estimate stamp -> plan out (s, clock)
+        self.compensator = LatencyCompensator(self.mpc.model)
+        self.lag_estimate = LatencyEstimate(window=50, quantile=0.75, max_latency=MAX_LAG)
         self._arrival_lag = 0.0  # clock time from the estimate's stamp to its arrival (s)
         self._clock_rate = 1.0  # clock seconds per wall second, from the estimates' arrivals
         self._last_arrival: tuple[float, float] | None = None  # (stamp, wall) of a tick
@@ -236,15 +240,23 @@ class CentroidalMpcNode(Node):
         command = (vx, vy, wz) if t - stamp <= p["command_timeout"] else (0.0, 0.0, 0.0)
         q, v = mpc_observation(self.robot, pos, quat, lin, ang, self._joints[1], self._joints[2])
         measured = t
-        if p["compensate_latency"] and self._expected_lag > 0.0:
-            # The plan takes effect a latency after the measurement: start it there.
-            ahead = self._expected_lag
-            q = pin.integrate(self.robot.model, q, v * ahead)
-            t += ahead
-            schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
+        ahead = self.lag_estimate.value if p["compensate_latency"] else 0.0
+        if ahead > 0.0:
+            # The plan takes effect a latency after the measurement, the plans already
+            # sent running until then: start from the state they lead to, stamped there.
+            try:
+                x0 = self.mpc.initial_state(Observation(q, v))
+            except ValueError:
+                ahead = 0.0  # the MPC reports the bad state itself
+            else:
+                q, v = self.compensator.predict(x0, t, ahead)
+                t += ahead
+                schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
         result = self.mpc.step(Observation(q, v), t, schedule, command)
+        if result.ok:
+            self.compensator.commit(result, t)
         lag = self._clock_lag(measured, seen)
-        self._expected_lag += 0.2 * (lag - self._expected_lag)
+        self.lag_estimate.update(lag)
         self._publish(result, seen, measured, lag)
 
     def _clock_lag(self, measured: float, seen: float) -> float:
@@ -258,7 +270,7 @@ class CentroidalMpcNode(Node):
             self._clock_rate += 0.1 * (min(max(rate, 0.0), 10.0) - self._clock_rate)
         self._last_arrival = (measured, seen)
         lag = self._arrival_lag + (time.monotonic() - seen) * self._clock_rate
-        return min(lag, MAX_LAG)
+        return lag
 
     # ---- outputs ---------------------------------------------------------------------
     def _publish(self, result, seen: float, measured: float, lag: float) -> None:
@@ -335,12 +347,14 @@ class CentroidalMpcNode(Node):
         """Command the balanced standing pose with the weight split over both soles."""
         self.stats["safe_stance"] += 1
         self.mpc.reset()
+        self.compensator.reset()
         standing = {n: float(self._standing[self.robot.q_index[n]]) for n in MOTOR_JOINTS}
         self._command_posture(t, standing, self._standing_wrench, f"safe stance: {reason}",
                               DiagnosticStatus.WARN)
 
     def _hold_measured(self, t: float) -> None:
         self.mpc.reset()
+        self.compensator.reset()
         if self._joints is None:
             return
         measured = {n: self._joints[1].get(n, 0.0) for n in MOTOR_JOINTS}
