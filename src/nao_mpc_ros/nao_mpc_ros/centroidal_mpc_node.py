@@ -42,6 +42,7 @@ from nao_locomotion.model import CORNER_FRAMES, MOTOR_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc import CentroidalMPC, Observation, config_from_parameters, mpc_schema
 from nao_locomotion.parameters import Param
 from nao_mpc_ros import mpc_messages
+from nao_mpc_ros.clock_lag import ClockLag
 from nao_ros_common import qos
 from nao_ros_common.conversions import (
     duration_to_seconds,
@@ -117,9 +118,7 @@ class CentroidalMpcNode(Node):
         self._fallen = False
         self.compensator = LatencyCompensator(self.mpc.model)
         self.lag_estimate = LatencyEstimate(window=50, quantile=0.75, max_latency=MAX_LAG)
-        self._arrival_lag = 0.0  # clock time from the estimate's stamp to its arrival (s)
-        self._clock_rate = 1.0  # clock seconds per wall second, from the estimates' arrivals
-        self._last_arrival: tuple[float, float] | None = None  # (stamp, wall) of a tick
+        self.clock_lag = ClockLag()
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0}
         self.pub_plan = self.create_publisher(JointTrajectory, "/mpc/joint_trajectory",
                                               qos.COMMAND)
@@ -152,7 +151,7 @@ class CentroidalMpcNode(Node):
             period = self.params["control_period"]
             self._next_tick = (np.floor(t / period + EPS) + 1.0) * period
             self._pending = (t, time.monotonic())
-            self._arrival_lag = max(self.get_clock().now().nanoseconds * 1e-9 - t, 0.0)
+            self.clock_lag.arrived(t, self.get_clock().now().nanoseconds * 1e-9)
             self._wait_timer.reset()
             self._flush_pending()
 
@@ -255,22 +254,9 @@ class CentroidalMpcNode(Node):
         result = self.mpc.step(Observation(q, v), t, schedule, command)
         if result.ok:
             self.compensator.commit(result, t)
-        lag = self._clock_lag(measured, seen)
+        lag = self.clock_lag.lag(measured, seen, time.monotonic())
         self.lag_estimate.update(lag)
         self._publish(result, seen, measured, lag)
-
-    def _clock_lag(self, measured: float, seen: float) -> float:
-        """Clock time (s) from the estimate's stamp to now, the plan's publication.
-
-        The node's clock only moves between callbacks, so it is stale after a solve: the
-        wall time since the estimate arrived is converted at the clock's measured rate.
-        """
-        if self._last_arrival is not None and seen > self._last_arrival[1]:
-            rate = (measured - self._last_arrival[0]) / (seen - self._last_arrival[1])
-            self._clock_rate += 0.1 * (min(max(rate, 0.0), 10.0) - self._clock_rate)
-        self._last_arrival = (measured, seen)
-        lag = self._arrival_lag + (time.monotonic() - seen) * self._clock_rate
-        return lag
 
     # ---- outputs ---------------------------------------------------------------------
     def _publish(self, result, seen: float, measured: float, lag: float) -> None:
