@@ -49,7 +49,7 @@ centroidal_mpc:
     # weight of the joint velocities to zero [(rad/s)^-2]
     w_joint_velocity: 0.01
     # weight of each corner force to the even split of m g [N^-2]
-    w_force: 0.001
+    w_force: 0.005
     # weight of a swing sole's x/y to its foothold (late swing and touchdown) [m^-2]
     w_foothold: 10000.0
     # weight of a swing sole's yaw to its target [rad^-2]

@@ -15,6 +15,10 @@ from nao_locomotion.sim import SimParams
 
 pytestmark = pytest.mark.timeout(240)
 
+#: Sole-origin distance (m) above which the soles' inner edges do not touch (7.76 cm)
+#: with a millimetre to spare.
+SOLES_CLEAR = 0.0786
+
 
 def _distance(records, t0, t1):
     """True torso displacement (m, world x/y) between two times (s)."""
@@ -46,7 +50,7 @@ def test_steps_in_place_lifting_both_feet():
     assert np.all(heights.max(axis=0) > 0.01), "both soles must leave the floor"
     drift = np.linalg.norm(records[-1].true_position[:2] - records[0].true_position[:2])
     assert drift < 0.03
-    assert figures["width_min_m"] > 0.08
+    assert figures["width_min_m"] > SOLES_CLEAR
 
 
 def test_walks_forward_at_0_2():
@@ -57,7 +61,7 @@ def test_walks_forward_at_0_2():
     assert asked > 0.6
     assert moved[0] >= 0.6 * asked, f"walked {moved[0]:.3f} m of {asked:.3f} m"
     assert abs(moved[1]) < 0.1
-    assert figures["width_min_m"] > 0.08
+    assert figures["width_min_m"] > SOLES_CLEAR
 
 
 def test_walks_forward_at_0_2_with_40ms_plan_latency():

@@ -48,7 +48,7 @@ class MpcConfig:
     w_hip_coupling: float = _p(1.0e4, "rad^-2", "weight of LHipYawPitch - RHipYawPitch "
                                "(NAO drives both with one motor)")
     w_joint_velocity: float = _p(0.01, "(rad/s)^-2", "weight of the joint velocities to zero")
-    w_force: float = _p(1.0e-3, "N^-2",
+    w_force: float = _p(5.0e-3, "N^-2",
                         "weight of each corner force to the even split of m g")
     w_foothold: float = _p(1.0e4, "m^-2", "weight of a swing sole's x/y to its foothold "
                            "(late swing and touchdown)")
