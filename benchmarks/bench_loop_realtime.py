@@ -1,10 +1,10 @@
 """Benchmark of the closed loop over the real nodes: real time against lockstep.
 
 Runs ``bringup`` on the same command profile in each pacing mode — ``bounded`` (real
-time, the simulator slowing down rather than outrunning the controller by more than
-``--max-controller-lag``, bringup's default), ``wall`` (pure wall clock) and ``lockstep``
-(the baseline) — records each run, and reads the bags with the project's reader. One
-JSON line of figures per mode:
+time, the simulator never passing a tick the controller has not answered, bringup's
+default), ``one_period`` (up to one control period of latency, the MPC compensating it),
+``wall`` (pure wall clock) and ``lockstep`` (the baseline) — records each run, and
+reads the bags with the project's reader. One JSON line of figures per mode:
 
 * ``rtf``: sim seconds per wall second (from ``/clock``'s sim stamps against the DDS
   source timestamps the recorder keeps);
@@ -18,7 +18,7 @@ JSON line of figures per mode:
   half; and each real-time RTF's ratio to the lockstep one.
 
 Usage: ``python benchmarks/bench_loop_realtime.py [--duration S] [--profile NAME]
-[--modes bounded wall lockstep]``.
+[--modes bounded one_period wall lockstep]``.
 """
 
 from __future__ import annotations
@@ -45,7 +45,8 @@ def _stamp(msg) -> float:
     return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
 
 
-MODES = {"bounded": [], "wall": ["--max-controller-lag", "-1"], "lockstep": ["--lockstep"]}
+MODES = {"bounded": [], "one_period": ["--max-controller-lag", "0.02"],
+         "wall": ["--max-controller-lag", "-1"], "lockstep": ["--lockstep"]}
 TICKS_PER_SECOND = os.sysconf("SC_CLK_TCK")
 
 
