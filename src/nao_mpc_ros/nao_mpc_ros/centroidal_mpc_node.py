@@ -39,6 +39,7 @@ from nao_locomotion.gait import ContactSchedule
 from nao_locomotion.loop import align_schedule, mpc_observation
 from nao_locomotion.loop.latency_compensation import LatencyCompensator, LatencyEstimate
 from nao_locomotion.model import CORNER_FRAMES, MOTOR_JOINTS, SOLE_FRAMES
+from nao_locomotion.model.standing_wrench import even_sole_wrenches
 from nao_locomotion.mpc import CentroidalMPC, Observation, config_from_parameters, mpc_schema
 from nao_locomotion.parameters import Param
 from nao_mpc_ros import mpc_messages
@@ -106,7 +107,7 @@ class CentroidalMpcNode(Node):
         self._corner_ids = [self.mpc.model.getFrameId(f) for s in SOLE_FRAMES
                             for f in CORNER_FRAMES[s]]
         self._standing = self.mpc.standing_configuration()
-        self._standing_wrench = self._even_split_wrench()
+        self._standing_wrench = even_sole_wrenches(self.robot, self._standing)
         self._warm_up()
         self._estimate = None
         self._estimate_received = -np.inf
@@ -313,21 +314,6 @@ class CentroidalMpcNode(Node):
             self.mpc.step(Observation(self._standing, v), k * cfg.dt,
                           ContactSchedule.standing(k * cfg.dt, cfg.dt, cfg.horizon))
         self.mpc.reset()
-
-    def _even_split_wrench(self) -> np.ndarray:
-        """(2, 6) sole wrenches carrying half the weight each at the sole's corner
-        centroid (sole frame, torque about the sole origin): the MPC's standing split."""
-        model = self.robot.model
-        data = model.createData()
-        pin.framesForwardKinematics(model, data, self._standing)
-        wrench = np.zeros((2, 6))
-        force = np.array([0.0, 0.0, 0.5 * self.robot.mass * 9.81])
-        for i, sole in enumerate(SOLE_FRAMES):
-            frame = data.oMf[self.robot.frame_id(sole)]
-            centre = np.mean([frame.actInv(data.oMf[self.robot.frame_id(c)]).translation
-                              for c in CORNER_FRAMES[sole]], axis=0)
-            wrench[i] = np.r_[force, np.cross(centre, force)]
-        return wrench
 
     def _safe_stance(self, t: float, reason: str) -> None:
         """Command the balanced standing pose with the weight split over both soles."""
