@@ -35,7 +35,7 @@ centroidal_mpc:
     # weight of the linear momentum to m times the command [(kg m/s)^-2]
     w_linear_momentum: 10.0
     # weight of the angular momentum about the CoM to (0, 0, I_zz wz) [(kg m^2/s)^-2]
-    w_angular_momentum: 100.0
+    w_angular_momentum: 300.0
     # weight of the CoM x/y to its reference path [m^-2]
     w_com_xy: 200.0
     # weight of the base height to its nominal [m^-2]

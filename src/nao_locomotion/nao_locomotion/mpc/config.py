@@ -38,7 +38,7 @@ class MpcConfig:
                              "z_ref) = v_z_ref (0 = the spec's v_z = v_z_ref)")
     w_linear_momentum: float = _p(10.0, "(kg m/s)^-2",
                                   "weight of the linear momentum to m times the command")
-    w_angular_momentum: float = _p(100.0, "(kg m^2/s)^-2", "weight of the angular "
+    w_angular_momentum: float = _p(300.0, "(kg m^2/s)^-2", "weight of the angular "
                                    "momentum about the CoM to (0, 0, I_zz wz)")
     w_com_xy: float = _p(200.0, "m^-2", "weight of the CoM x/y to its reference path")
     w_base_height: float = _p(200.0, "m^-2", "weight of the base height to its nominal")
