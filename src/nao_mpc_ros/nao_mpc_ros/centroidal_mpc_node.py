@@ -37,7 +37,11 @@ from visualization_msgs.msg import MarkerArray
 
 from nao_locomotion.gait import ContactSchedule
 from nao_locomotion.loop import align_schedule, mpc_observation
-from nao_locomotion.loop.latency_compensation import LatencyCompensator, LatencyEstimate
+from nao_locomotion.loop.latency_compensation import (
+    LatencyCompensator,
+    LatencyEstimate,
+    compensated_start,
+)
 from nao_locomotion.model import CORNER_FRAMES, MOTOR_JOINTS, SOLE_FRAMES
 from nao_locomotion.model.standing_wrench import even_sole_wrenches
 from nao_locomotion.mpc import CentroidalMPC, Observation, config_from_parameters, mpc_schema
@@ -241,17 +245,11 @@ class CentroidalMpcNode(Node):
         q, v = mpc_observation(self.robot, pos, quat, lin, ang, self._joints[1], self._joints[2])
         measured = t
         ahead = self.lag_estimate.value if p["compensate_latency"] else 0.0
-        if ahead > 0.0:
-            # The plan takes effect a latency after the measurement, the plans already
-            # sent running until then: start from the state they lead to, stamped there.
-            try:
-                x0 = self.mpc.initial_state(Observation(q, v))
-            except ValueError:
-                ahead = 0.0  # the MPC reports the bad state itself
-            else:
-                q, v = self.compensator.predict(x0, t, ahead)
-                t += ahead
-                schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
+        # The plan takes effect a latency after the measurement, the plans already sent
+        # running until then: start from the state they lead to, stamped there.
+        q, v, t = compensated_start(self.mpc, self.compensator, q, v, t, ahead)
+        if t != measured:
+            schedule = align_schedule(schedule, t, cfg.dt, cfg.horizon)
         result = self.mpc.step(Observation(q, v), t, schedule, command)
         if result.ok:
             self.compensator.commit(result, t)

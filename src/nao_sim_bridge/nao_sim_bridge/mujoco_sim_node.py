@@ -133,6 +133,12 @@ class MujocoSimNode(Node):
     def _now_ns(self) -> int:
         return self.sim.step_count * self.dt_ns
 
+    def _answering_wrench_soles(self) -> list[str]:
+        """Soles whose wrench stream answers ticks (a wrench came stamped like a plan) and
+        still has a publisher."""
+        return [sole for sole, topic in WRENCH_CMD_TOPICS.items()
+                if self.wrench_answers_ticks[sole] and self.count_publishers(topic) > 0]
+
     def _missing_wrenches(self) -> list[str]:
         """Soles whose wrench stream answers ticks but has not answered the current one.
 
@@ -140,9 +146,8 @@ class MujocoSimNode(Node):
         alone would run the period on the previous tick's force feed-forward.
         """
         now = self._now_ns()
-        return [sole for sole, topic in WRENCH_CMD_TOPICS.items()
-                if self.wrench_answers_ticks[sole] and self.latest_wrench_ns[sole] < now
-                and self.count_publishers(topic) > 0]
+        return [sole for sole in self._answering_wrench_soles()
+                if self.latest_wrench_ns[sole] < now]
 
     def _tick_answered(self) -> bool:
         """The plan of the current tick (and its sole wrenches) are in."""
@@ -226,8 +231,7 @@ class MujocoSimNode(Node):
             return None
         # The tick counts as answered when its sole wrenches are in too (as in lockstep).
         answered = min([self.latest_plan_ns] + [
-            self.latest_wrench_ns[sole] for sole, topic in WRENCH_CMD_TOPICS.items()
-            if self.wrench_answers_ticks[sole] and self.count_publishers(topic) > 0])
+            self.latest_wrench_ns[sole] for sole in self._answering_wrench_soles()])
         period_end = answered * 1e-9 + self.params["control_period"]
         return round((period_end + max_lag) / self.params["timestep"])
 

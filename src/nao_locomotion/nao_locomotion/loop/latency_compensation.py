@@ -30,6 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from nao_locomotion.mpc import Observation
+
 MODES = ("none", "committed_plan", "constant_velocity")
 
 
@@ -126,6 +128,20 @@ class LatencyCompensator:
             q = pin.integrate(m, q, pin.difference(m, q_a, q_b))
             v_j = plan.joint_velocity(b - 1e-9)
         return q, velocity_of_momentum(m, self.data, q, h, v_j)
+
+
+def compensated_start(mpc, compensator: LatencyCompensator, q: np.ndarray, v: np.ndarray,
+                      t: float, latency: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """(q, v, t_plan): where ``mpc`` (a CentroidalMPC) starts a tick measured at ``t`` (s)
+    whose plan takes effect ``latency`` s later; unchanged for no latency or a state the
+    MPC refuses (its ``step`` then reports the bad state itself)."""
+    if latency <= 0.0:
+        return q, v, t
+    try:
+        x0 = mpc.initial_state(Observation(q, v))
+    except ValueError:
+        return q, v, t
+    return (*compensator.predict(x0, t, latency), t + latency)
 
 
 def velocity_of_momentum(model: pin.Model, data: pin.Data, q: np.ndarray, h: np.ndarray,

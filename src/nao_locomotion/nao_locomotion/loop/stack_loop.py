@@ -34,6 +34,7 @@ from nao_locomotion.gait import (
 from nao_locomotion.loop.latency_compensation import (
     MODES,
     LatencyCompensator,
+    compensated_start,
     constant_velocity,
 )
 from nao_locomotion.loop.mpc_observation import mpc_observation
@@ -236,11 +237,7 @@ class StackLoop:
             return q, v, t
         if p.latency_compensation == "constant_velocity":
             return (*constant_velocity(self.robot.model, q, v, ahead), t + ahead)
-        try:
-            x0 = self.mpc.initial_state(Observation(q, v))
-        except ValueError:
-            return q, v, t  # the MPC reports the bad state itself
-        return (*self.compensator.predict(x0, t, ahead), t + ahead)
+        return compensated_start(self.mpc, self.compensator, q, v, t, ahead)
 
     def run(self, duration: float, profile: Profile,
             pushes: dict[float, tuple[float, float, float]] | None = None,
