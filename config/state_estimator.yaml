@@ -41,3 +41,5 @@ state_estimator:
     stale_timeout: 1.0
     # history per sensor subscription: shallow on the wall clock, so a node that falls behind drops old samples instead of fusing a growing backlog; deep in lockstep and bounded real time (bringup and the launch file set 500: the simulator may send a control period in one burst) [messages]
     sensor_queue_depth: 5
+    # publish /state_estimate/odom at every sensor sample instead of at the first sample of each control period: the MPC reads one estimate per tick, and each message costs every subscriber a wake-up
+    publish_every_sample: false

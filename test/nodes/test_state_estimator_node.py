@@ -111,13 +111,17 @@ def test_estimator_node_publishes_odom_and_contacts(start_node, probe):
         forces = (26.0, 26.0) if k < 150 else (50.0, 1.0)   # right sole unloaded at the end
         feed.publish(T0 + 0.002 * k, quat, forces)
         time.sleep(0.002)
-    last_stamp = seconds_to_stamp(T0 + 0.002 * (n - 1))
+    # The estimate: at the first sample of every 20 ms period (the MPC's tick).
+    samples = T0 + 0.002 * np.arange(n)
+    index = np.floor(samples / 0.02 + 1e-6)
+    firsts = samples[np.r_[True, index[1:] != index[:-1]]]
+    last_stamp = seconds_to_stamp(firsts[-1])
     assert wait_for(lambda: probe.messages("/state_estimate/odom")[-1].header.stamp ==
                     last_stamp, 10.0), node.output()
     odoms = [m for m in probe.messages("/state_estimate/odom")
              if stamp_to_seconds(m.header.stamp) >= T0]
     stamps = [stamp_to_seconds(m.header.stamp) for m in odoms]
-    np.testing.assert_allclose(stamps, T0 + 0.002 * np.arange(n), atol=1e-9)
+    np.testing.assert_allclose(stamps, firsts, atol=1e-9)
     last = odoms[-1]
     assert (last.header.frame_id, last.child_frame_id) == ("odom", "torso")
     p = last.pose.pose.position
@@ -157,8 +161,10 @@ def test_estimator_node_publishes_odom_and_contacts(start_node, probe):
 
 
 def test_estimator_node_refuses_bad_samples_and_reports_silent_streams(start_node, probe):
+    # Every sample published: which sample was refused shows in the stamps.
     node = start_node("nao_mpc_ros", "state_estimator", "--ros-args",
-                      *DEEP_QUEUE, "-p", "stale_timeout:=0.5")
+                      *DEEP_QUEUE, "-p", "stale_timeout:=0.5", "-p",
+                      "publish_every_sample:=true")
     _, quat, joints = standing_reference()
     feed = SensorFeed(probe, joints)
     warm_up(feed, probe, quat, node)

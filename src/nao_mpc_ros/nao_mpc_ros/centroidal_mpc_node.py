@@ -2,7 +2,10 @@
 
 Subscribes ``/state_estimate/odom`` (world → torso, twist in torso axes),
 ``/joint_states``, ``/gait/contact_schedule`` and ``/gait/cmd_vel_filtered`` (the
-clamped, rate-limited ``/cmd_vel`` the schedule was made for). A tick t_k fires when
+clamped, rate-limited ``/cmd_vel`` the schedule was made for). ``/joint_states`` is
+read, not spun: DDS keeps its newest sample and a tick takes it (a 100 Hz stream of
+which a tick uses one message would otherwise wake the executor 100 times a second).
+A tick t_k fires when
 an estimate stamped at or after t_k arrives; it waits (up to ``input_wait`` wall
 seconds) for the joint states and the schedule of its own time, builds
 x = [A(q) v, q], solves and publishes, all stamped t_k:
@@ -35,6 +38,7 @@ from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
@@ -53,11 +57,14 @@ from nao_ros_common.conversions import (
     seconds_to_stamp,
     stamp_to_seconds,
 )
+from nao_ros_common.log_throttle import LogThrottle
 from nao_ros_common.parameters import declare_schema
+from nao_ros_common.polled_topics import PolledTopics
 from nao_ros_common.runner import run_node
 
 THROTTLE = 2.0
 EPS = 1e-6
+JOINTS_TOPIC = "/joint_states"
 
 
 @dataclass(frozen=True)
@@ -96,6 +103,7 @@ class CentroidalMpcNode(Node):
         self._pending: tuple[float, float] | None = None  # (tick time, wall time seen)
         self._next_tick = -np.inf
         self.clock_lag = ClockLag()
+        self._warn = LogThrottle(self.get_logger().warning, THROTTLE)
         self._plan_message = mpc_messages.PlanMessage()
         self._visualized = -np.inf
         self.pub_plan = self.create_publisher(JointTrajectory, "/mpc/joint_trajectory",
@@ -106,7 +114,8 @@ class CentroidalMpcNode(Node):
         self.pub_markers = self.create_publisher(MarkerArray, "/mpc/markers", qos.COMMAND)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/mpc/diagnostics", qos.COMMAND)
         self.create_subscription(Odometry, "/state_estimate/odom", self._on_estimate, LATEST)
-        self.create_subscription(JointState, "/joint_states", self._on_joints, LATEST)
+        self._joint_reader = PolledTopics(self)
+        self._joint_reader.subscribe(JOINTS_TOPIC, JointState, LATEST)
         self.create_subscription(JointTrajectory, "/gait/contact_schedule", self._on_schedule,
                                  LATEST)
         self.create_subscription(TwistStamped, "/gait/cmd_vel_filtered", self._on_command,
@@ -133,11 +142,15 @@ class CentroidalMpcNode(Node):
             self._wait_timer.reset()
             self._flush_pending()
 
-    def _on_joints(self, msg: JointState) -> None:
+    def _take_joints(self) -> None:
+        """The newest /joint_states sample, if one came since the last take."""
+        taken = self._joint_reader.take(JOINTS_TOPIC)
+        if not taken:
+            return
+        msg = deserialize_message(taken[-1][0], JointState)
         positions, velocities = joint_state_maps(msg)
         self._joints = JointSample(stamp_to_seconds(msg.header.stamp), positions, velocities)
         self._joints_received = time.monotonic()
-        self._flush_pending()
 
     def _on_schedule(self, msg: JointTrajectory) -> None:
         cfg = self.mpc.config
@@ -156,6 +169,7 @@ class CentroidalMpcNode(Node):
 
     # ---- ticks -----------------------------------------------------------------------
     def _inputs(self) -> TickInputs:
+        self._take_joints()
         vx, vy, wz, stamp = self._command
         return TickInputs(self._estimate, self._joints, self._schedule, (vx, vy, wz), stamp,
                           time.monotonic() - self._estimate_received)
@@ -164,6 +178,7 @@ class CentroidalMpcNode(Node):
         if self._pending is None:
             return
         t, seen = self._pending
+        self._take_joints()
         joints_ready = self._joints is not None and self._joints.stamp + EPS >= t
         schedule_ready = self._schedule is not None and self._schedule.t0 + EPS >= t
         waited = time.monotonic() - seen >= self.params["input_wait"] - 1e-3
@@ -192,13 +207,11 @@ class CentroidalMpcNode(Node):
     def _publish(self, outcome: TickOutcome, seen: float | None) -> None:
         """Publish a tick's command and diagnostics; ``seen`` = wall time its estimate
         arrived (None for the watchdog's safe stance)."""
-        log = self.get_logger()
         for note in outcome.notes:
-            log.warning(note, throttle_duration_sec=THROTTLE)
+            self._warn(note, note)
         if outcome.level == Level.WARN:
-            log.warning(outcome.reason if outcome.result is None
-                        else f"MPC {outcome.reason}; previous plan shifted",
-                        throttle_duration_sec=THROTTLE)
+            self._warn(outcome.reason, outcome.reason if outcome.result is None
+                       else f"MPC {outcome.reason}; previous plan shifted")
         # A plan is stamped with the state it answers; planned over a latency, its points
         # (and its sole wrenches) start that much later.
         stamp = seconds_to_stamp(outcome.state_time)

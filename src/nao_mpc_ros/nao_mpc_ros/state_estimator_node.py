@@ -10,7 +10,9 @@ sample's time:
 * ``/state_estimate/odom`` (nav_msgs/Odometry): frame "odom" (the estimator's own,
   drifting frame), child "torso"; pose = torso in odom; twist linear and angular in
   torso axes; covariances from the filter (pose: position block, orientation block from
-  the IMU; twist: linear block in torso axes, angular block from the IMU);
+  the IMU; twist: linear block in torso axes, angular block from the IMU); at the first
+  sample of every ``control_period`` (the MPC's tick), or at every sample with
+  ``publish_every_sample``;
 * ``/state_estimate/contacts`` (sensor_msgs/JointState, encoded by
   :mod:`nao_ros_common.contacts_msg`): the contact flags the estimator used and the
   measured normal forces; published when a flag changes and at the first sample of every
@@ -69,6 +71,10 @@ class EstimatorNodeParams:
         "node that falls behind drops old samples instead of fusing a growing backlog; deep "
         "in lockstep and bounded real time (bringup and the launch file set 500: the "
         "simulator may send a control period in one burst)", 1, 10000)
+    publish_every_sample: bool = param(
+        False, "", "publish /state_estimate/odom at every sensor sample instead of at the "
+        "first sample of each control period: the MPC reads one estimate per tick, and "
+        "each message costs every subscriber a wake-up")
     control_period: float = same_param(StackTiming, "control_period")
 
 
@@ -112,6 +118,7 @@ class StateEstimatorNode(Node):
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_service(Trigger, "~/reset", self._on_reset)
         self._published = 0
+        self._odom_period: int | None = None  # control period of the last estimate sent
         self._contacts_sent: tuple[tuple[bool, ...], int] | None = None  # (flags, period index)
         self.get_logger().info("estimating from /imu, /joint_states, /l_foot/wrench, "
                                "/r_foot/wrench")
@@ -159,9 +166,12 @@ class StateEstimatorNode(Node):
                                    "clock reset or the robot moved)")
         # Contacts first: the gait scheduler ticks on them and the MPC waits for its
         # schedule, so they lead the estimate the MPC ticks on.
-        self._publish_contacts(state, joints.header.stamp, sample.t)
-        self._publish(state, joints.header.stamp,
-                      _imu_covariance(imu.angular_velocity_covariance))
+        index = int(np.floor(sample.t / self.params["control_period"] + 1e-6))
+        self._publish_contacts(state, joints.header.stamp, index)
+        if self.params["publish_every_sample"] or index != self._odom_period:
+            self._odom_period = index
+            self._publish(state, joints.header.stamp,
+                          _imu_covariance(imu.angular_velocity_covariance))
         self._published += 1
 
     def _publish(self, s: BaseState, stamp, gyro_cov: np.ndarray | None) -> None:
@@ -186,9 +196,8 @@ class StateEstimatorNode(Node):
         odom.twist.covariance = twist_cov.ravel().tolist()
         self.odom_pub.publish(odom)
 
-    def _publish_contacts(self, s: BaseState, stamp, t: float) -> None:
-        # Every sample would be 500 messages/s for a 50 Hz reader: on change and per period.
-        index = int(np.floor(t / self.params["control_period"] + 1e-6))
+    def _publish_contacts(self, s: BaseState, stamp, index: int) -> None:
+        # Every sample would be 100 messages/s for a 50 Hz reader: on change and per period.
         flags = tuple(bool(c) for c in s.contact)
         if self._contacts_sent == (flags, index):
             return

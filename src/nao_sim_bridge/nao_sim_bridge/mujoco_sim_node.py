@@ -49,6 +49,7 @@ from nao_locomotion.sim.profiles import sim_profile
 from nao_locomotion.sim.simulator import SimParams, Simulator
 from nao_ros_common import qos
 from nao_ros_common.conversions import duration_to_seconds, stamp_to_seconds
+from nao_ros_common.log_throttle import LogThrottle
 from nao_ros_common.parameters import declare_schema
 from nao_ros_common.runner import run_node
 from nao_sim_bridge.pacing_diagnostics import pacing_diagnostics
@@ -81,6 +82,7 @@ class MujocoSimNode(Node):
         self.dt_ns = round(p["timestep"] * 1e9)
         self.publish_every = round(1.0 / (p["publish_rate"] * p["timestep"]))
         self.pacer = Pacer(build(PacingParams, p), time.monotonic())
+        self._warn = LogThrottle(self.get_logger().warning, THROTTLE)
         self.control_steps = self.pacer.control_steps
         self.messages = SensorMessages(self.sim.params.imu)
 
@@ -158,7 +160,7 @@ class MujocoSimNode(Node):
                 was_holding = False
                 self._publish()
             for event in pacer.events:
-                self.get_logger().warning(event, throttle_duration_sec=THROTTLE)
+                self._warn("pacer", event)
             pacer.events.clear()
             if n <= 0:
                 return
@@ -248,7 +250,7 @@ class MujocoSimNode(Node):
             self.get_logger().warning(f"plan refused: {exc}", throttle_duration_sec=THROTTLE)
             return
         for warning in warnings:
-            self.get_logger().warning(f"plan: {warning}", throttle_duration_sec=THROTTLE)
+            self._warn("plan", f"plan: {warning}")
         self.pacer.answers.plan_arrived(stamp, stamp + round(times[0] * 1e9), time.monotonic())
         if self.pacer.lockstep:
             self._advance(SLICE)
@@ -264,7 +266,7 @@ class MujocoSimNode(Node):
                                       throttle_duration_sec=THROTTLE)
             return
         for warning in warnings:
-            self.get_logger().warning(warning, throttle_duration_sec=THROTTLE)
+            self._warn(f"{sole} wrench", warning)
         self.pacer.answers.wrench_arrived(sole, stamp_ns(msg.header.stamp), time.monotonic())
         if self.pacer.lockstep:
             self._advance(SLICE)

@@ -12,6 +12,11 @@ Modes (``LowLevelParams.control_mode``):
   (no feed-forward, no sole wrenches), the targets refreshed every ``dcm_period`` (the
   DCM cycle) and held in between; the torque limit is the motors' stiffness.
 
+Feed-forward rate: with ``feedforward_period`` > 0 the whole-body feed-forward is
+recomputed on that grid of sim time and held in between, as NAO's motor boards take a
+command per DCM cycle while their servo loop runs faster; the PD terms still follow the
+plan at every physics step. 0 recomputes it every step (the ``ideal`` profile).
+
 Transport delay: the motor boards apply what the low level computed
 ``transport_delay`` s earlier (gains, targets, feed-forward; a whole number of steps),
 to the joint state they measure now.
@@ -79,6 +84,9 @@ class LowLevelParams:
                                    "steps)", 0.0, 0.1)
     dcm_period: float = param(0.01, "s", "stiffness mode: period at which the position "
                               "targets are refreshed (NAO's DCM cycle)", 0.001, 0.1)
+    feedforward_period: float = param(0.0, "s", "the whole-body feed-forward is recomputed "
+                                      "this often and held in between (0: every physics "
+                                      "step; the nao profile: the DCM cycle)", 0.0, 0.1)
 
 
 @dataclass(frozen=True)
@@ -131,6 +139,7 @@ class LowLevelController:
         self.watchdog_tripped = False
         self._steps = 0
         self._head = 0
+        self._ff_held: tuple[bool, float, np.ndarray] | None = None  # (holding, t, tau)
 
     def accept_plan(self, t0: float, joint_names, times, positions, velocities,
                     accelerations, t_now: float) -> list[str]:
@@ -229,22 +238,39 @@ class LowLevelController:
         p = self.params
         if self.holding:
             q_ref = self.hold_q
-            wrenches = self.ff.static_wrenches(q_ref, state.base_quat_xyzw)
-            zero = np.zeros_like(q_ref)
-            tau_ff = self.ff.torques(q_ref, zero, zero, state.base_quat_xyzw, wrenches)
+            tau_ff = self._held_feedforward(t, True, lambda: self._static_feedforward(
+                q_ref, state.base_quat_xyzw))
             return self._servo(q_ref + tau_ff / (p.servo_kp * self.effort))
         assert self.plan is not None  # not holding
         sample = self.plan.evaluate(t)
         if p.control_mode == "stiffness":
             return self._servo(sample.q)
-        fresh = self._fresh_wrenches(t)
-        wrenches = (fresh if fresh is not None
-                    else self.ff.static_wrenches(sample.q, state.base_quat_xyzw))
-        tau_ff = self.ff.torques(sample.q, sample.v, sample.a, state.base_quat_xyzw, wrenches)
+        tau_ff = self._held_feedforward(t, False, lambda: self._plan_feedforward(
+            sample, state.base_quat_xyzw, t))
         if p.control_mode == "position":
             return self._servo(sample.q + (tau_ff / (p.servo_kp * self.effort)
                                            if p.position_feedforward else 0.0))
         return p.torque_kp, p.torque_kd, sample.q, sample.v, tau_ff
+
+    def _held_feedforward(self, t: float, holding: bool, compute) -> np.ndarray:
+        """``compute()`` on the ``feedforward_period`` grid (and when hold starts or
+        ends), else the torques computed last."""
+        held, period = self._ff_held, self.params.feedforward_period
+        if (held is None or held[0] != holding or period <= 0.0
+                or t >= held[1] + period - 1e-9):
+            held = self._ff_held = (holding, t, compute())
+        return held[2]
+
+    def _static_feedforward(self, q: np.ndarray, base_quat_xyzw) -> np.ndarray:
+        wrenches = self.ff.static_wrenches(q, base_quat_xyzw)
+        zero = np.zeros_like(q)
+        return self.ff.torques(q, zero, zero, base_quat_xyzw, wrenches)
+
+    def _plan_feedforward(self, sample, base_quat_xyzw, t: float) -> np.ndarray:
+        fresh = self._fresh_wrenches(t)
+        wrenches = (fresh if fresh is not None
+                    else self.ff.static_wrenches(sample.q, base_quat_xyzw))
+        return self.ff.torques(sample.q, sample.v, sample.a, base_quat_xyzw, wrenches)
 
     def _servo(self, target: np.ndarray) -> tuple:
         return self.params.servo_kp, self.params.servo_kd, target, 0.0, 0.0

@@ -5,7 +5,8 @@
 * drives: the RE-max 24 leg motors' torque–speed line, heat and stiffness cut
   (:class:`MotorParams` defaults), gearbox friction 3.3 % of the effort limit (0.1 N·m
   on the legs), 1.2° play at the hip, knee and ankle pitch joints;
-* timing: a 10 ms transport delay from the low level to the motor boards;
+* timing: a 10 ms transport delay from the low level to the motor boards, which take
+  the whole-body feed-forward once per 10 ms DCM cycle;
 * sensors: 12-bit encoders, velocities differentiated over the 10 ms DCM cycle, FSR
   noise/offset/nonlinearity, gyro bias drift, an IMU angle without yaw.
 
@@ -29,6 +30,7 @@ PROFILES = ("ideal", "nao")
 #: bringing the measurement back. The middle one is this delay; the stack's control
 #: tick and the sensor publishing are the other two.
 TRANSPORT_DELAY = 0.01  #: s
+DCM_PERIOD = 0.01  #: s, NAO's DCM cycle (nao_facts.md)
 JOINT_PLAY = float(np.radians(1.2))  #: rad, B-Human: 1.0–1.4° on a good robot
 GEAR_FRICTION = 0.033  #: of the effort limit: 0.1 N·m on the legs (SimSpark-SPL)
 NAO_GYRO_BIAS_STD = 0.001  #: rad/s, turn-on bias per axis after calibration
@@ -38,6 +40,7 @@ NAO_GYRO_BIAS_WALK = 2e-4  #: rad/s/sqrt(s)
 NAO: dict[str, Any] = {
     "gear_friction": GEAR_FRICTION,
     "transport_delay": TRANSPORT_DELAY,
+    "feedforward_period": DCM_PERIOD,
     "motor_model": True,
     "play": JOINT_PLAY,
     "encoder_bits": 12,
