@@ -13,6 +13,8 @@ report and the scenario driver decode; recorded bags use it):
 
 from __future__ import annotations
 
+from array import array
+
 import numpy as np
 from builtin_interfaces.msg import Time
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -40,14 +42,23 @@ def encode(schedule: ContactSchedule, stamp: Time | None = None) -> JointTraject
     msg = JointTrajectory()
     msg.header.stamp = seconds_to_stamp(schedule.t0) if stamp is None else stamp
     msg.joint_names = list(SOLE_FRAMES)
+    # array('d') fields go into the message as they are; lists are checked per element.
+    columns = [np.ascontiguousarray(a, dtype=np.float64) for a in
+               (schedule.contact, schedule.swing_vz, schedule.swing_progress)]
+    points = []
     for k in range(schedule.horizon + 1):
         point = JointTrajectoryPoint()
-        point.positions = [float(x) for x in schedule.contact[k]]
-        point.velocities = [float(x) for x in schedule.swing_vz[k]]
-        point.effort = [float(x) for x in schedule.swing_progress[k]]
+        point.positions, point.velocities, point.effort = (_doubles(c[k]) for c in columns)
         point.time_from_start = seconds_to_duration(k * schedule.dt)
-        msg.points.append(point)
+        points.append(point)
+    msg.points = points
     return msg
+
+
+def _doubles(row: np.ndarray) -> array:
+    out = array("d")
+    out.frombytes(row.tobytes())
+    return out
 
 
 def decode(msg: JointTrajectory, horizon_nodes: int | None = None,
@@ -68,12 +79,12 @@ def decode(msg: JointTrajectory, horizon_nodes: int | None = None,
         raise ContactScheduleMessageError(f"{len(points)} points: a schedule needs >= 2")
     arrays = {}
     for field in FIELDS:
-        rows = [list(getattr(pt, field)) for pt in points]
+        rows = [getattr(pt, field) for pt in points]
         bad = [k for k, row in enumerate(rows) if len(row) != len(names)]
         if bad:
             raise ContactScheduleMessageError(
                 f"point {bad[0]} has {len(rows[bad[0]])} {field}, not {len(names)}")
-        arrays[field] = np.array(rows, dtype=float)[:, order]
+        arrays[field] = np.array(rows, dtype=float).reshape(len(points), len(names))[:, order]
         if not np.all(np.isfinite(arrays[field])):
             raise ContactScheduleMessageError(f"non-finite {field}")
     if not np.all((arrays["positions"] == 0.0) | (arrays["positions"] == 1.0)):
