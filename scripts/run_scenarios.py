@@ -8,8 +8,12 @@ Examples:
     python scripts/run_scenarios.py walk_fwd_0.3 --set mpc.w_foothold=2e4 gait.swing_duration=0.25
     python scripts/run_scenarios.py walk_fwd_0.3 random_60s --seeds 5 6 --summary
     python scripts/run_scenarios.py walk_fwd_0.3 --profile nao --set sim.plant_seed=1
+    python scripts/run_scenarios.py walk_fwd_0.2 stand_60s --seeds 0 1 2 3 4 \\
+        --profile ideal nao --jobs 2    # 20 runs in 2 processes, rows in this order
+    python scripts/run_scenarios.py walk_fwd_0.2 --profile nao \\
+        --set sim.plant_seed=1 --set sim.plant_seed=2 --set sim.plant_seed=3 --jobs 2
 
-``--profile`` picks the simulator profile (``ideal``: the simulator without the NAO
+``--profile`` picks the simulator profile(s) (``ideal``: the simulator without the NAO
 models, ``nao``: NAO's drives, delays and sensors, and the estimator integrating yaw
 from the gyro; :mod:`nao_locomotion.sim.profiles`). ``--set`` overrides a parameter of
 the loop: ``mpc.<MpcConfig field>``, ``gait.<name>``, ``filter.<name>`` (command
@@ -28,8 +32,11 @@ import argparse
 import fnmatch
 import json
 import math
+import multiprocessing
 import sys
-from dataclasses import replace
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -125,6 +132,44 @@ def summary(rows: list[dict]) -> dict:
                                 if r["slip_max_mm"] is not None), default=None)}
 
 
+@dataclass(frozen=True)
+class Run:
+    """One run of a sweep: a scenario at a seed on a profile with ``--set`` overrides."""
+
+    name: str
+    seed: int
+    profile: str
+    settings: tuple[str, ...] = ()
+    duration: float | None = None
+
+
+def run_one(run: Run, dump: Path | None = None) -> dict:
+    """The figures (one JSON-able row) of ``run``; its records saved to ``dump`` (npz).
+    A run depends on nothing but ``run``, so it gives the same row in any process."""
+    scenario = SCENARIOS[run.name].with_seed(run.seed)
+    if run.duration:
+        scenario = scenario.shortened(run.duration)
+    figures, records = run_scenario(scenario, loop_params(list(run.settings), run.profile))
+    if dump is not None:
+        dump.mkdir(parents=True, exist_ok=True)
+        fields = records[0].__dataclass_fields__
+        np.savez(dump / f"{run.name}_{run.profile}_s{run.seed}.npz", **{
+            f: np.array([getattr(r, f) for r in records]) for f in fields})
+    return {"profile": run.profile, "set": " ".join(run.settings),
+            **{k: _jsonable(v) for k, v in figures.items()}}
+
+
+def sweep(runs: list[Run], jobs: int = 1, dump: Path | None = None) -> Iterator[dict]:
+    """The rows of ``runs`` in their order, computed in ``jobs`` processes (spawned: a
+    worker shares no state with this one)."""
+    if jobs <= 1:
+        yield from (run_one(r, dump) for r in runs)
+        return
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        yield from pool.map(run_one, runs, [dump] * len(runs))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -134,9 +179,12 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0],
                         help="seeds (0 = nominal start phase and noise seed 0)")
     parser.add_argument("--duration", type=float, help="cut every scenario to this (s)")
-    parser.add_argument("--set", nargs="+", default=[], metavar="GROUP.NAME=VALUE")
-    parser.add_argument("--profile", choices=PROFILES, default="ideal",
-                        help="simulator profile (default ideal)")
+    parser.add_argument("--set", nargs="+", action="append", metavar="GROUP.NAME=VALUE",
+                        help="overrides; repeat --set for variants, each run with every one")
+    parser.add_argument("--profile", choices=PROFILES, nargs="+", default=["ideal"],
+                        help="simulator profile(s) (default ideal)")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="parallel processes (the rows and their order do not change)")
     parser.add_argument("--markdown", type=Path, help="append a markdown table to this file")
     parser.add_argument("--dump", type=Path, help="save each run's records (npz) here")
     parser.add_argument("--summary", action="store_true",
@@ -151,23 +199,16 @@ def main(argv=None) -> int:
         n for pattern in args.names for n in SCENARIOS if fnmatch.fnmatch(n, pattern)]
     if not names:
         parser.error("no scenario selected (see --list)")
-    params = loop_params(args.set, args.profile)
+    variants = [tuple(v) for v in args.set or [[]]]
+    for profile in args.profile:
+        for settings in variants:
+            loop_params(list(settings), profile)  # a bad --set fails here, before any run
+    runs = [Run(name, seed, profile, settings, args.duration) for name in names
+            for profile in args.profile for settings in variants for seed in args.seeds]
     rows = []
-    for name in names:
-        for seed in args.seeds:
-            scenario = SCENARIOS[name].with_seed(seed)
-            if args.duration:
-                scenario = scenario.shortened(args.duration)
-            figures, records = run_scenario(scenario, params)
-            row = {"profile": args.profile, "set": " ".join(args.set),
-                   **{k: _jsonable(v) for k, v in figures.items()}}
-            rows.append(row)
-            print(json.dumps(row), flush=True)
-            if args.dump:
-                args.dump.mkdir(parents=True, exist_ok=True)
-                fields = records[0].__dataclass_fields__
-                np.savez(args.dump / f"{name}_s{seed}.npz", **{
-                    f: np.array([getattr(r, f) for r in records]) for f in fields})
+    for row in sweep(runs, args.jobs, args.dump):
+        rows.append(row)
+        print(json.dumps(row), flush=True)
     if args.summary:
         print(json.dumps(summary(rows)), flush=True)
     if args.markdown:
