@@ -28,6 +28,7 @@ mujoco_sim:
     max_sole_force: 150.0  # commanded sole forces beyond this are scaled down [N]
     transport_delay: 0.0  # time from the low level's command to the motor boards applying it (a whole number of physics steps) [s]
     dcm_period: 0.01  # stiffness mode: period at which the position targets are refreshed (NAO's DCM cycle) [s]
+    stiffness_offset: "planned"  # stiffness mode: position targets = the plan (none), or the plan offset, over the servo stiffness, by the torques holding its posture still on the lever-rule weight split (static) or by the plan's whole-body feed-forward (planned)
     gyro_noise_std: 0.002  # gyro white noise std [rad/s]
     gyro_bias: [0.0, 0.0, 0.0]  # constant gyro bias (x, y, z) [rad/s]
     accel_noise_std: 0.02  # accelerometer white noise std [m/s^2]

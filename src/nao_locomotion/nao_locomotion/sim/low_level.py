@@ -8,9 +8,17 @@ Modes (``LowLevelParams.control_mode``):
   sole wrenches (the static weight split when no fresh wrench command exists).
 * ``position``: stiff NAO-like servos ``tau = Kp_s (q_target - q) - Kd_s v`` tracking
   ``q_target = q_plan(t) + tau_ff / Kp_s`` (the feed-forward as a target offset).
-* ``stiffness``: NAO's own interface: the servos track the planned positions alone
-  (no feed-forward, no sole wrenches), the targets refreshed every ``dcm_period`` (the
-  DCM cycle) and held in between; the torque limit is the motors' stiffness.
+* ``stiffness``: NAO's own interface: position targets only (no torque feed-forward),
+  refreshed every ``dcm_period`` (the DCM cycle) and held in between; the torque limit
+  is the motors' stiffness. ``stiffness_offset`` says what the targets are:
+  ``none``, the planned positions; ``static``, the planned positions offset by the
+  torques that hold the planned posture still on the lever-rule weight split (gravity
+  and support) over the servo's stiffness; ``planned``, offset by the plan's whole-body
+  feed-forward (its motion and sole wrenches, as ``position`` mode) over the servo's
+  stiffness. The offsets are what a robot-side client that knows its servo gains can
+  send in position targets. Why: the MPC plans from the measured joint angles, so a target
+  equal to the plan sits where gravity has already pushed the joint and holds no load;
+  every tick the joints give way a little more and the robot sinks (docs/simulator.md).
 
 Transport delay: the motor boards apply what the low level computed
 ``transport_delay`` s earlier (gains, targets, feed-forward; a whole number of steps),
@@ -49,6 +57,7 @@ from nao_locomotion.sim.commands import (
 from nao_locomotion.sim.feedforward import WholeBodyFeedforward
 
 MODES = ("torque", "position", "stiffness")
+STIFFNESS_OFFSETS = ("none", "static", "planned")
 
 
 @dataclass(frozen=True)
@@ -79,6 +88,12 @@ class LowLevelParams:
                                    "steps)", 0.0, 0.1)
     dcm_period: float = param(0.01, "s", "stiffness mode: period at which the position "
                               "targets are refreshed (NAO's DCM cycle)", 0.001, 0.1)
+    stiffness_offset: str = param("planned", "", "stiffness mode: position targets = the "
+                                  "plan (none), or the plan offset, over the servo "
+                                  "stiffness, by the torques holding its posture still on "
+                                  "the lever-rule weight split (static) or by the plan's "
+                                  "whole-body feed-forward (planned)",
+                                  choices=STIFFNESS_OFFSETS)
 
 
 @dataclass(frozen=True)
@@ -235,15 +250,19 @@ class LowLevelController:
             return self._servo(q_ref + tau_ff / (p.servo_kp * self.effort))
         assert self.plan is not None  # not holding
         sample = self.plan.evaluate(t)
-        if p.control_mode == "stiffness":
+        offset = p.stiffness_offset if p.control_mode == "stiffness" else "planned"
+        if offset == "none" or (p.control_mode == "position" and not p.position_feedforward):
             return self._servo(sample.q)
         fresh = self._fresh_wrenches(t)
-        wrenches = (fresh if fresh is not None
-                    else self.ff.static_wrenches(sample.q, state.base_quat_xyzw))
-        tau_ff = self.ff.torques(sample.q, sample.v, sample.a, state.base_quat_xyzw, wrenches)
-        if p.control_mode == "position":
-            return self._servo(sample.q + (tau_ff / (p.servo_kp * self.effort)
-                                           if p.position_feedforward else 0.0))
+        if offset == "static" or fresh is None:
+            wrenches = self.ff.static_wrenches(sample.q, state.base_quat_xyzw)
+        else:
+            wrenches = fresh
+        zero = np.zeros_like(sample.q)
+        v, a = (zero, zero) if offset == "static" else (sample.v, sample.a)
+        tau_ff = self.ff.torques(sample.q, v, a, state.base_quat_xyzw, wrenches)
+        if p.control_mode != "torque":
+            return self._servo(sample.q + tau_ff / (p.servo_kp * self.effort))
         return p.torque_kp, p.torque_kd, sample.q, sample.v, tau_ff
 
     def _servo(self, target: np.ndarray) -> tuple:
