@@ -88,9 +88,11 @@ def test_transport_delay_and_dcm_rate_stiffness_interface():
                                    base_quat_xyzw=LEVEL)
     head = MOTOR_JOINTS.index("HeadYaw")
     for mode in ("torque", "stiffness"):
-        ctl = LowLevelController(
-            robot, LowLevelParams(control_mode=mode, transport_delay=0.01), 0.001)
-        fresh = LowLevelController(robot, LowLevelParams(control_mode=mode), 0.001)
+        # stiffness_offset none: the targets are the plan's positions alone.
+        ctl = LowLevelController(robot, LowLevelParams(
+            control_mode=mode, transport_delay=0.01, stiffness_offset="none"), 0.001)
+        fresh = LowLevelController(
+            robot, LowLevelParams(control_mode=mode, stiffness_offset="none"), 0.001)
         torques, undelayed = [], []
         for k in range(40):
             t = 0.001 * k
