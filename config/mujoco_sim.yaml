@@ -3,7 +3,7 @@
 # control_period: config/stack_timing.yaml.
 mujoco_sim:
   ros__parameters:
-    profile: "ideal"  # simulator profile: ideal (no drive, delay or sensor models) or nao (NAO's motors, play, friction, 10 ms transport delay, 12-bit encoders, FSR and gyro errors, no yaw in the IMU angle; docs/simulator.md: it sets those parameters left at their defaults); with nao set the state estimator's yaw_source to gyro
+    profile: "nao"  # simulator profile: nao (NAO's motors, play, friction, 10 ms transport delay, 12-bit encoders, FSR and gyro errors, no yaw in the IMU angle; docs/simulator.md: it sets those parameters left at their defaults; bringup and the launch file then set the state estimator's yaw_source to gyro) or ideal (no drive, delay or sensor models)
     timestep: 0.001  # physics step [s]
     floor_friction: 1.0  # foot-floor Coulomb friction coefficient
     joint_damping: 0.01  # viscous damping of every joint [N·m·s/rad]

@@ -12,6 +12,7 @@ Examples:
         --profile ideal nao --jobs 2    # 20 runs in 2 processes, rows in this order
     python scripts/run_scenarios.py walk_fwd_0.2 --profile nao \\
         --set sim.plant_seed=1 --set sim.plant_seed=2 --set sim.plant_seed=3 --jobs 2
+    python scripts/run_scenarios.py --rows runs/a.jsonl runs/b.jsonl --table   # no runs
 
 ``--profile`` picks the simulator profile(s) (``ideal``: the simulator without the NAO
 models, ``nao``: NAO's drives, delays and sensors, and the estimator integrating yaw
@@ -34,7 +35,7 @@ import json
 import math
 import multiprocessing
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -69,8 +70,7 @@ def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
     low: dict = {}
     gait: dict = {}
     filt: dict = {}
-    # An IMU without yaw (the nao profile): the estimator integrates yaw from the gyro.
-    est: dict = {} if base.sim.imu.measures_yaw else {"yaw_source": "gyro"}
+    est: dict = {}
     sim_set: dict = {}
     loop: dict = {}
     tick: dict = {}
@@ -84,6 +84,8 @@ def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
         targets[group][name] = _value(text)
     sim = from_parameters(SimParams, {**parameter_values(base.sim), **sim_set})
     sim = replace(sim, low_level=replace(sim.low_level, **low))
+    if not sim.imu.measures_yaw:  # an IMU without yaw: the estimator integrates it
+        est.setdefault("yaw_source", "gyro")
     return replace(base, sim=sim, mpc=replace(base.mpc, **mpc), gait=replace(base.gait, **gait),
                    command_filter=replace(base.command_filter, **filt),
                    estimator=replace(base.estimator, **est), tick=replace(base.tick, **tick),
@@ -99,6 +101,72 @@ def _cell(value) -> str:
 def markdown(rows: list[dict]) -> str:
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     lines += ["| " + " | ".join(_cell(r.get(c)) for c in COLUMNS) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _stats(rows: list[dict], key: str) -> list[float]:
+    return [r[key] for r in rows if isinstance(r.get(key), (int, float))
+            and not isinstance(r.get(key), bool) and math.isfinite(r[key])]
+
+
+def _spread(values: list[float], fmt: str = "{:.2f}") -> str:
+    """mean [min–max] of ``values`` ('' when none)."""
+    if not values:
+        return ""
+    mean = fmt.format(sum(values) / len(values))
+    if len(values) == 1:
+        return mean
+    return f"{mean} [{fmt.format(min(values))}–{fmt.format(max(values))}]"
+
+
+def _falls(rows: list[dict]) -> str:
+    times = [f"{r['fall_time']:.1f}" for r in rows if r["fell"]]
+    return f"{len(times)}" + (f" ({', '.join(times)} s)" if times else "")
+
+
+def _speed_ratio(rows: list[dict]) -> str:
+    for axis in ("vx", "vy", "wz"):
+        values = _stats(rows, f"{axis}_ratio")
+        if values:
+            return f"{axis} {_spread(values)}"
+    return ""
+
+
+def _largest(rows: list[dict], key: str, fmt: str = "{:.2f}", absolute: bool = False) -> str:
+    values = [abs(v) if absolute else v for v in _stats(rows, key)]
+    return fmt.format(max(values)) if values else ""
+
+
+#: The columns of the table over seeds (``--table``): header and cell of a group's rows.
+#: A new figure is one more entry.
+TABLE: tuple[tuple[str, Callable[[list[dict]], str]], ...] = (
+    ("runs", lambda rows: str(len(rows))),
+    ("falls (at)", _falls),
+    ("speed ratio mean [min–max]", _speed_ratio),
+    ("leg speed p99 (rad/s), largest", lambda rows: _largest(rows, "joint_speed_p99")),
+    ("ticks > 6.4 rad/s", lambda rows: _spread(_stats(rows, "ticks_over_6_4"), "{:.1%}")),
+    ("max leg speed / its no-load", lambda rows: _largest(rows, "leg_speed_over_no_load_max")),
+    ("torque-saturated", lambda rows: _spread(_stats(rows, "torque_saturation_share"),
+                                              "{:.1%}")),
+    ("drift (of path)", lambda rows: _spread(_stats(rows, "drift_fraction"), "{:.1%}")),
+    ("yaw drift, largest (°)", lambda rows: _largest(rows, "yaw_drift_deg", absolute=True)),
+    ("MPC failures / 10k ticks", lambda rows: _spread(_stats(rows, "failures_per_10k"),
+                                                      "{:.0f}")),
+    ("hottest motor (°C)", lambda rows: _largest(rows, "motor_temperature_max", "{:.1f}")),
+)
+
+
+def table(rows: list[dict]) -> str:
+    """A markdown table of ``rows`` grouped by scenario, profile and ``--set`` (in order of
+    first appearance): the :data:`TABLE` columns over each group's seeds."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["scenario"], r["profile"], r.get("set", "")), []).append(r)
+    head = ["scenario", "profile", "set", *(h for h, _ in TABLE)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for (name, profile, settings), group in groups.items():
+        cells = [name, profile, settings, *(cell(group) for _, cell in TABLE)]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -189,11 +257,21 @@ def main(argv=None) -> int:
     parser.add_argument("--dump", type=Path, help="save each run's records (npz) here")
     parser.add_argument("--summary", action="store_true",
                         help="print a last line of totals (failed MPC ticks per 10,000, ...)")
+    parser.add_argument("--table", action="store_true",
+                        help="print a markdown table over the seeds of each scenario/profile")
+    parser.add_argument("--rows", type=Path, nargs="+",
+                        help="take the rows from these files (this script's output) instead "
+                             "of running; with --table, --markdown, --summary")
     args = parser.parse_args(argv)
     if args.list:
         for name, s in SCENARIOS.items():
             print(f"{name:24s} {s.duration:5.1f} s  segments={list(s.segments)} "
                   f"pushes={list(s.pushes)}")
+        return 0
+    if args.rows:
+        rows = [json.loads(line) for path in args.rows for line in path.read_text().splitlines()
+                if line.strip() and "summary" not in json.loads(line)]
+        report(rows, args)
         return 0
     names = list(SCENARIOS) if args.all else [
         n for pattern in args.names for n in SCENARIOS if fnmatch.fnmatch(n, pattern)]
@@ -209,12 +287,19 @@ def main(argv=None) -> int:
     for row in sweep(runs, args.jobs, args.dump):
         rows.append(row)
         print(json.dumps(row), flush=True)
+    report(rows, args)
+    return 0
+
+
+def report(rows: list[dict], args: argparse.Namespace) -> None:
+    """What the options ask for after the rows: totals, the table, the markdown file."""
     if args.summary:
         print(json.dumps(summary(rows)), flush=True)
+    if args.table:
+        print(table(rows), end="", flush=True)
     if args.markdown:
         with args.markdown.open("a") as out:
             out.write(markdown(rows))
-    return 0
 
 
 if __name__ == "__main__":

@@ -15,14 +15,21 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch_ros.actions import Node
 
-from nao_bringup.stack_layout import Pacing, recorder_node, stack_nodes, viewer_nodes
+from nao_bringup.stack_layout import (
+    Pacing,
+    imu_measures_yaw,
+    recorder_node,
+    stack_nodes,
+    viewer_nodes,
+)
 
 
 def _nodes(context):
     config = os.path.join(get_package_share_directory("nao_bringup"), "config")
     arg = context.launch_configurations
     pacing = Pacing(arg["lockstep"] == "true", float(arg["max_controller_lag"]))
-    nodes = stack_nodes(pacing) + viewer_nodes()  # the TF tree; foxglove_bridge is apt's
+    # The TF tree; foxglove_bridge is apt's.
+    nodes = stack_nodes(pacing, imu_yaw=imu_measures_yaw(config)) + viewer_nodes()
     if arg["record"] == "true":
         nodes.insert(0, recorder_node(arg["bag_dir"]))
     return [Node(package=n.package, executable=n.executable, name=n.executable,

@@ -33,6 +33,7 @@ from nao_bringup.process_group import ProcessGroup, ProcessSpec
 from nao_bringup.stack_layout import (
     NodeLaunch,
     Pacing,
+    imu_measures_yaw,
     recorder_node,
     ros_args,
     stack_nodes,
@@ -180,8 +181,9 @@ def main(argv: list[str] | None = None) -> int:
     pacing = Pacing(args.lockstep, args.max_controller_lag)
     # With no controller coming, a lockstep simulator must not wait for one.
     sim_extra = ["-p", "lockstep_start_wait:=0.0"] if args.sim_only else []
+    nodes = stack_nodes(pacing, args.sim_only, imu_measures_yaw(configs))
     specs = [process_spec(node, configs, sim_extra if node.executable == "mujoco_sim" else [])
-             for node in stack_nodes(pacing, args.sim_only)]
+             for node in nodes]
     specs[1:1] = [process_spec(node, configs)
                   for node in viewer_nodes(args.foxglove, args.foxglove_port)]
     bag_dir = None

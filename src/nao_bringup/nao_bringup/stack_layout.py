@@ -14,13 +14,20 @@ control period and MPC horizon they share) and, on top, the overrides of the pac
 * ``lockstep``: the simulator waits for the controller every control period (tests,
   reproducible scenarios); nothing predicts, the estimator's queue is deep.
 
-All but the simulator run on sim time.
+All but the simulator run on sim time. Whatever the pacing, the estimator integrates yaw
+from the gyro when the simulator's IMU gives none (its ``nao`` profile, as NAO's IMU):
+:func:`imu_measures_yaw` reads that from the simulator's YAML.
 """
 
 from __future__ import annotations
 
+import pathlib
 from dataclasses import dataclass, field
 from typing import Any
+
+from nao_locomotion.parameters import build, load_yaml
+from nao_locomotion.sim.profiles import sim_profile
+from nao_locomotion.sim.simulator import SimParams
 
 #: (package, executable) of the closed-loop stack, in start order.
 STACK = (
@@ -71,8 +78,17 @@ class NodeLaunch:
         return (self.config_name, TIMING_CONFIG) if self.shares_timing else (self.config_name,)
 
 
-def node_overrides(name: str, pacing: Pacing) -> dict[str, Any]:
-    """Parameters ``name`` gets on top of its YAML under ``pacing``."""
+def imu_measures_yaw(config_dir: str | pathlib.Path) -> bool:
+    """Whether the simulator configured in ``config_dir``/mujoco_sim.yaml (its profile
+    applied) has an IMU orientation with yaw."""
+    values = load_yaml(pathlib.Path(config_dir) / "mujoco_sim.yaml", "mujoco_sim")
+    sim = sim_profile(values.get("profile", "ideal"), build(SimParams, values))
+    return sim.imu.measures_yaw
+
+
+def node_overrides(name: str, pacing: Pacing, imu_yaw: bool = True) -> dict[str, Any]:
+    """Parameters ``name`` gets on top of its YAML under ``pacing``; ``imu_yaw``: the
+    simulator's IMU gives yaw (else the estimator integrates it from the gyro)."""
     realtime = not pacing.lockstep
     if name == "mujoco_sim":
         out: dict[str, Any] = {"pacing": "lockstep" if pacing.lockstep else "realtime"}
@@ -87,13 +103,17 @@ def node_overrides(name: str, pacing: Pacing) -> dict[str, Any]:
         out["compensate_latency"] = False
     if name == "state_estimator" and (pacing.lockstep or pacing.max_controller_lag >= 0.0):
         out["sensor_queue_depth"] = BURST_SENSOR_QUEUE
+    if name == "state_estimator" and not imu_yaw:
+        out["yaw_source"] = "gyro"
     return out
 
 
-def stack_nodes(pacing: Pacing, sim_only: bool = False) -> list[NodeLaunch]:
-    """The nodes of a run, in start order (the simulator alone with ``sim_only``)."""
+def stack_nodes(pacing: Pacing, sim_only: bool = False,
+                imu_yaw: bool = True) -> list[NodeLaunch]:
+    """The nodes of a run, in start order (the simulator alone with ``sim_only``);
+    ``imu_yaw``: see :func:`node_overrides` (:func:`imu_measures_yaw` of the configs)."""
     nodes = STACK[:1] if sim_only else STACK
-    return [NodeLaunch(pkg, exe, node_overrides(exe, pacing)) for pkg, exe in nodes]
+    return [NodeLaunch(pkg, exe, node_overrides(exe, pacing, imu_yaw)) for pkg, exe in nodes]
 
 
 def viewer_nodes(foxglove: bool = False, port: int | None = None) -> list[NodeLaunch]:

@@ -23,12 +23,12 @@ class SimNodeParams:
     """What the node adds to the simulator and its pacing: the profile, publication,
     logging, video."""
 
-    profile: str = param("ideal", "", "simulator profile: ideal (no drive, delay or sensor "
-                         "models) or nao (NAO's motors, play, friction, 10 ms transport "
-                         "delay, 12-bit encoders, FSR and gyro errors, no yaw in the IMU "
-                         "angle; docs/simulator.md: it sets those parameters left at their "
-                         "defaults); with nao set the state estimator's yaw_source to gyro",
-                         choices=PROFILES)
+    profile: str = param("nao", "", "simulator profile: nao (NAO's motors, play, friction, "
+                         "10 ms transport delay, 12-bit encoders, FSR and gyro errors, no yaw "
+                         "in the IMU angle; docs/simulator.md: it sets those parameters left "
+                         "at their defaults; bringup and the launch file then set the state "
+                         "estimator's yaw_source to gyro) or ideal (no drive, delay or sensor "
+                         "models)", choices=PROFILES)
 
     publish_rate: float = param(100.0, "Hz", "rate of /clock, /joint_states, /imu, foot "
                                 "wrenches and ground truth (sim time); 100 = NAO's DCM cycle "
