@@ -1,6 +1,7 @@
 """The drives against hand-computed values: speed envelope, no-load saturation, heat,
 stiffness cut, gearbox friction and play."""
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -101,6 +102,33 @@ def test_gearbox_friction_is_a_fraction_of_the_effort_limit():
     assert mj.model.dof_frictionloss[knee_dof] == pytest.approx(0.033 * 3.023, rel=1e-3)
     assert np.all(NaoMjModel().model.dof_frictionloss == 0.0)
 
+
+
+def test_gearbox_friction_holds_below_and_subtracts_above_its_torque():
+    """Head yaw of the floating robot without gravity, constant motor torque tau for 0.1 s
+    from rest: J a = tau - f - c v with J = 1 / (M^-1)_hh (the torso turning back included),
+    f the friction, c the joint damping: v(t) = (tau - f) / c (1 - exp(-c t / J))."""
+    mj = NaoMjModel(ModelOptions(gear_friction=0.033))
+    m = mj.model
+    m.opt.gravity[:] = 0.0
+    d = mujoco.MjData(m)
+    dof = mj.dof_adr["HeadYaw"]
+    f, c = m.dof_frictionloss[dof], m.dof_damping[dof]
+    assert f == pytest.approx(0.033 * mj.effort_limit[MOTOR_JOINTS.index("HeadYaw")])
+    for ratio in (0.5, 2.0, 4.0):
+        mujoco.mj_resetData(m, d)
+        d.qpos[2] = 1.0
+        d.ctrl[mj.actuator_id["HeadYaw"]] = ratio * f
+        for _ in range(100):
+            mujoco.mj_step(m, d)
+        full = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, full)
+        inv_inertia = np.linalg.inv(full)[dof, dof]
+        if ratio < 1.0:  # 0.009 rad/s: the soft constraint's creep; free, 0.86 rad/s
+            assert abs(d.qvel[dof]) < 0.02 * inv_inertia * ratio * f * 0.1
+        else:  # 1.446 vs 1.455 rad/s, 4.339 vs 4.365 rad/s
+            expected = (ratio - 1.0) * f / c * (1.0 - np.exp(-c * inv_inertia * 0.1))
+            assert d.qvel[dof] == pytest.approx(expected, rel=0.02)
 
 def test_play_delays_the_torque_until_the_gap_is_crossed():
     """Semi-implicit Euler from the middle of a 1.2° gap at 1 N·m, J = 0.0075 kg·m²:
