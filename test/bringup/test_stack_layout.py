@@ -19,7 +19,13 @@ from conftest import CONFIG_DIR, WORKSPACE
 from rclpy.node import Node
 
 from nao_bringup.bringup import process_spec
-from nao_bringup.stack_layout import Pacing, recorder_node, stack_nodes, viewer_nodes
+from nao_bringup.stack_layout import (
+    Pacing,
+    imu_measures_yaw,
+    recorder_node,
+    stack_nodes,
+    viewer_nodes,
+)
 
 #: Parameters rclpy declares on every node.
 ROS_OWN = {"use_sim_time", "start_type_description_service"}
@@ -83,3 +89,15 @@ def test_launch_file_builds_its_nodes_from_the_stack_layout_only():
     params = next(k.value for k in calls[0].keywords if k.arg == "parameters")
     assert [ast.unparse(e) for e in params.elts] == [
         "*(os.path.join(config, c) for c in n.config_names)", "n.overrides"]
+
+
+@pytest.mark.parametrize("profile, yaw", [("ideal", True), ("nao", False)])
+def test_the_estimator_integrates_yaw_when_the_simulated_imu_has_none(tmp_path, profile, yaw):
+    content = yaml.safe_load((CONFIG_DIR / "mujoco_sim.yaml").read_text())
+    content["mujoco_sim"]["ros__parameters"]["profile"] = profile
+    (tmp_path / "mujoco_sim.yaml").write_text(yaml.safe_dump(content))
+    assert imu_measures_yaw(tmp_path) is yaw
+    for pacing in PACINGS:
+        estimator = next(n for n in stack_nodes(pacing, imu_yaw=imu_measures_yaw(tmp_path))
+                         if n.executable == "state_estimator")
+        assert estimator.overrides.get("yaw_source", "imu") == ("imu" if yaw else "gyro")

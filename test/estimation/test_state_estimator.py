@@ -167,3 +167,19 @@ def test_a_jump_of_the_stance_kinematics_restarts_the_filter(robot, walk):
         s = est.step(walk.observation(0), t + 0.002 * (k + 1))
         assert not s.restarted
     assert np.linalg.norm(s.linear_velocity_world) < 1e-3
+
+
+def test_gyro_yaw_reports_its_drift_bound_in_the_orientation_covariance(robot, walk):
+    """With yaw integrated from the gyro, the yaw variance is the integrator's bound, not
+    the IMU's (an IMU without yaw says pi^2); roll and pitch stay the IMU's."""
+    imu_cov = np.diag([1e-6, 2e-6, np.pi**2])
+    est = StateEstimator(EstimatorParams(yaw_source="gyro", gyro_bias_std=0.001), robot)
+    for k in range(walk.t.size):
+        obs = dataclasses.replace(walk.observation(k), orientation_covariance=imu_cov)
+        state = est.step(obs, float(walk.t[k]))
+    assert state.yaw_std > 0.001 * (walk.t[-1] - walk.t[0]) * 0.99
+    np.testing.assert_allclose(state.orientation_covariance,
+                               np.diag([1e-6, 2e-6, state.yaw_std**2]))
+    imu = StateEstimator(robot=robot).step(
+        dataclasses.replace(walk.observation(0), orientation_covariance=imu_cov), 0.0)
+    np.testing.assert_array_equal(imu.orientation_covariance, imu_cov)

@@ -125,10 +125,12 @@ class EstimatorObservation:
 class BaseState:
     """The estimate at time ``t`` (s). Torso in world; twists in the named axes.
 
-    ``yaw_std`` (rad) bounds the drift of a gyro-integrated yaw (0 with the IMU's yaw).
-    ``valid`` is False (and ``reason`` says why) when the sample was refused; the other
-    fields then hold the last valid estimate (or zeros before the first). ``restarted``
-    marks a sample that (re)initialised the filter.
+    ``yaw_std`` (rad) bounds the drift of a gyro-integrated yaw (0 with the IMU's yaw);
+    ``orientation_covariance`` (rad²) is the IMU's, its yaw row and column then replaced
+    by ``yaw_std``² (what the odometry's pose covariance reports). ``valid`` is False
+    (and ``reason`` says why) when the sample was refused; the other fields then hold
+    the last valid estimate (or zeros before the first). ``restarted`` marks a sample
+    that (re)initialised the filter.
     """
 
     t: float
@@ -236,6 +238,12 @@ class StateEstimator:
         kf.update(rel_world, v_from_sole, height_from_sole, stance)
         self._t_last = t
         Pv = kf.P[3:6, 3:6]
+        orientation_cov = (None if obs.orientation_covariance is None
+                           else np.asarray(obs.orientation_covariance, dtype=float).copy())
+        if self.gyro_yaw is not None and orientation_cov is not None:
+            # The yaw is the integrated one, not the IMU's (which may have none).
+            orientation_cov[2, :] = orientation_cov[:, 2] = 0.0
+            orientation_cov[2, 2] = self.gyro_yaw.yaw_std ** 2
         self._last = BaseState(
             t=t, valid=True, position=kf.position,
             orientation=quaternion_from_rotation(R),
@@ -244,8 +252,7 @@ class StateEstimator:
             sole_normal_force=np.asarray(obs.sole_normal_force, dtype=float).copy(),
             soles_world=kf.soles, position_covariance=kf.P[0:3, 0:3].copy(),
             velocity_covariance_world=Pv.copy(), velocity_covariance_torso=R.T @ Pv @ R,
-            orientation_covariance=(None if obs.orientation_covariance is None
-                                    else np.asarray(obs.orientation_covariance).copy()),
+            orientation_covariance=orientation_cov,
             yaw_std=0.0 if self.gyro_yaw is None else self.gyro_yaw.yaw_std,
             restarted=restart)
         return self._last
