@@ -10,10 +10,12 @@ issues; :func:`run_scenario` runs one in-process on :class:`StackLoop`.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from nao_locomotion.gait import CommandFilterParams
 from nao_locomotion.loop import metrics
 from nao_locomotion.loop.stack_loop import LoopParams, StackLoop, TickRecord
 
@@ -32,6 +34,8 @@ class Scenario:
         gait / command_filter: overrides of those parameter sets.
         offset: start phase (s) added to every segment and push time.
         seed: IMU noise seed.
+        draw: when set, :meth:`with_seed` draws the whole scenario from the seed
+            (``draw(seed)``) instead of shifting this one's start phase.
     """
 
     name: str
@@ -44,9 +48,13 @@ class Scenario:
     command_filter: dict = field(default_factory=dict)
     offset: float = 0.0
     seed: int = 0
+    draw: Callable[[int], Scenario] | None = None
 
     def with_seed(self, seed: int) -> Scenario:
-        """This scenario with IMU noise ``seed`` and a start phase drawn from it."""
+        """This scenario with IMU noise ``seed`` and a start phase drawn from it (or, with
+        ``draw``, the scenario drawn from it)."""
+        if self.draw is not None:
+            return replace(self.draw(seed), seed=seed, draw=self.draw)
         offset = 0.0 if seed == 0 else float(np.random.default_rng(seed).uniform(0.0, 0.4))
         return replace(self, seed=seed, offset=offset)
 
@@ -99,6 +107,31 @@ def random_profile(seed: int, duration: float = 60.0, hold: float = 3.0) -> Scen
     return Scenario(f"random_{duration:g}s", duration, tuple(segments))
 
 
+def random_push_profile(seed: int, duration: float = 60.0) -> Scenario:
+    """Issue 13's seeded random profile: requests within the command filter's limits,
+    each held 2-4 s (a fifth of them zero), and 0.1 s torso pushes of up to 15 N in a
+    random horizontal direction every 3-6 s."""
+    limits = CommandFilterParams()
+    rng = np.random.default_rng(2000 + seed)
+    segments: list[tuple[float, Command]] = []
+    t = 0.0
+    while t < duration:
+        command = (0.0, 0.0, 0.0) if rng.uniform() < 0.2 else (
+            float(rng.uniform(-limits.max_backward_speed, limits.max_forward_speed)),
+            float(rng.uniform(-limits.max_lateral_speed, limits.max_lateral_speed)),
+            float(rng.uniform(-limits.max_yaw_rate, limits.max_yaw_rate)))
+        segments.append((round(t, 3), tuple(round(c, 3) for c in command)))
+        t += float(rng.uniform(2.0, 4.0))
+    pushes = []
+    t = float(rng.uniform(3.0, 6.0))
+    while t < duration - 1.0:
+        force, heading = float(rng.uniform(0.0, 15.0)), float(rng.uniform(-np.pi, np.pi))
+        pushes.append((round(t, 3), (round(force * float(np.cos(heading)), 2),
+                                     round(force * float(np.sin(heading)), 2), 0.0)))
+        t += float(rng.uniform(3.0, 6.0))
+    return Scenario(f"random_push_{duration:g}s", duration, tuple(segments), tuple(pushes))
+
+
 def _library() -> dict[str, Scenario]:
     out: list[Scenario] = [
         Scenario("stand_60s", 60.0),
@@ -122,6 +155,8 @@ def _library() -> dict[str, Scenario]:
         Scenario("stop_from_0.2", 9.0, ((0.0, (0.2, 0.0, 0.0)), (6.0, (0.0, 0.0, 0.0))),
                  steady=(3.0, 6.0), stop_at=6.0),
         random_profile(0),
+        # --seeds 0 .. 19: twenty different profiles (issue 13's fall count).
+        replace(random_push_profile(0), draw=random_push_profile),
     ]
     # Beyond the command filter's forward limit: the limit raised to the request.
     for v in (0.22, 0.25, 0.3, 0.35, 0.4):
