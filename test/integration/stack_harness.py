@@ -24,7 +24,14 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool
 
-from nao_bringup.stack_layout import STACK, TIMING_CONFIG, Pacing, node_overrides, ros_args
+from nao_bringup.stack_layout import (
+    STACK,
+    TIMING_CONFIG,
+    Pacing,
+    imu_measures_yaw,
+    node_overrides,
+    ros_args,
+)
 from nao_ros_common import qos
 from nao_ros_common.conversions import stamp_to_seconds
 
@@ -36,7 +43,7 @@ def node_args(name: str, overrides: dict[str, str] | None = None) -> list[str]:
     """A node's lockstep command line, as bringup builds it, plus ``overrides``."""
     args = ["--ros-args", "--params-file", str(CONFIG_DIR / f"{name}.yaml"),
             "--params-file", str(CONFIG_DIR / TIMING_CONFIG)]
-    args += ros_args(node_overrides(name, Pacing(lockstep=True)))
+    args += ros_args(node_overrides(name, Pacing(lockstep=True), imu_measures_yaw(CONFIG_DIR)))
     for key, value in (overrides or {}).items():
         args += ["-p", f"{key}:={value}"]
     return args

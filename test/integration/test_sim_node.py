@@ -209,7 +209,9 @@ def test_lockstep_rates_clock_and_a_second_subscriber(start_node, controller, tm
     # The sim free-runs until it discovers the test's plan publisher; from the first
     # tick answered, answer 2 s of ticks; lockstep then holds the sim (timeout 30 s).
     controller.answer_span_ns = 2_000_000_000
-    sim = start_sim(start_node, "pacing:=lockstep", "lockstep_timeout:=30.0")
+    # ideal: the FSR sum below is exact there (nao's pads have offsets, nonlinearity).
+    sim = start_sim(start_node, "pacing:=lockstep", "lockstep_timeout:=30.0",
+                    "profile:=ideal")
     try:
         assert wait_for(lambda: controller.first_answer_ns is not None, 60.0), sim.output()
         end = (controller.first_answer_ns + controller.answer_span_ns) * 1e-9
