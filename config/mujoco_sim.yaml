@@ -3,7 +3,7 @@
 # control_period: config/stack_timing.yaml.
 mujoco_sim:
   ros__parameters:
-    profile: "ideal"  # simulator profile: ideal (no drive, delay or sensor models) or nao (NAO's motors, play, friction, 10 ms transport delay, 12-bit encoders, FSR and gyro errors, no yaw in the IMU angle; docs/simulator.md: it sets those parameters left at their defaults); with nao set the state estimator's yaw_source to gyro
+    profile: "nao"  # simulator profile: nao (NAO's motors, play, friction, 10 ms transport delay, 12-bit encoders, FSR and gyro errors, no yaw in the IMU angle; docs/simulator.md: it sets those parameters left at their defaults; bringup and the launch file then set the state estimator's yaw_source to gyro) or ideal (no drive, delay or sensor models)
     timestep: 0.001  # physics step [s]
     floor_friction: 1.0  # foot-floor Coulomb friction coefficient
     joint_damping: 0.01  # viscous damping of every joint [N·m·s/rad]
@@ -29,6 +29,7 @@ mujoco_sim:
     transport_delay: 0.0  # time from the low level's command to the motor boards applying it (a whole number of physics steps) [s]
     dcm_period: 0.01  # stiffness mode: period at which the position targets are refreshed (NAO's DCM cycle) [s]
     feedforward_period: 0.0  # the whole-body feed-forward is recomputed this often and held in between (0: every physics step; the nao profile: the DCM cycle) [s]
+    stiffness_offset: "planned"  # stiffness mode: position targets = the plan (none), or the plan offset, over the servo stiffness, by the torques holding its posture still on the lever-rule weight split (static) or by the plan's whole-body feed-forward (planned)
     gyro_noise_std: 0.002  # gyro white noise std [rad/s]
     gyro_bias: [0.0, 0.0, 0.0]  # constant gyro bias (x, y, z) [rad/s]
     accel_noise_std: 0.02  # accelerometer white noise std [m/s^2]

@@ -8,8 +8,13 @@ Examples:
     python scripts/run_scenarios.py walk_fwd_0.3 --set mpc.w_foothold=2e4 gait.swing_duration=0.25
     python scripts/run_scenarios.py walk_fwd_0.3 random_60s --seeds 5 6 --summary
     python scripts/run_scenarios.py walk_fwd_0.3 --profile nao --set sim.plant_seed=1
+    python scripts/run_scenarios.py walk_fwd_0.2 stand_60s --seeds 0 1 2 3 4 \\
+        --profile ideal nao --jobs 2    # 20 runs in 2 processes, rows in this order
+    python scripts/run_scenarios.py walk_fwd_0.2 --profile nao \\
+        --set sim.plant_seed=1 --set sim.plant_seed=2 --set sim.plant_seed=3 --jobs 2
+    python scripts/run_scenarios.py --rows runs/a.jsonl runs/b.jsonl --table   # no runs
 
-``--profile`` picks the simulator profile (``ideal``: the simulator without the NAO
+``--profile`` picks the simulator profile(s) (``ideal``: the simulator without the NAO
 models, ``nao``: NAO's drives, delays and sensors, and the estimator integrating yaw
 from the gyro; :mod:`nao_locomotion.sim.profiles`). ``--set`` overrides a parameter of
 the loop: ``mpc.<MpcConfig field>``, ``gait.<name>``, ``filter.<name>`` (command
@@ -28,8 +33,11 @@ import argparse
 import fnmatch
 import json
 import math
+import multiprocessing
 import sys
-from dataclasses import replace
+from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -62,8 +70,7 @@ def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
     low: dict = {}
     gait: dict = {}
     filt: dict = {}
-    # An IMU without yaw (the nao profile): the estimator integrates yaw from the gyro.
-    est: dict = {} if base.sim.imu.measures_yaw else {"yaw_source": "gyro"}
+    est: dict = {}
     sim_set: dict = {}
     loop: dict = {}
     tick: dict = {}
@@ -77,6 +84,8 @@ def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
         targets[group][name] = _value(text)
     sim = from_parameters(SimParams, {**parameter_values(base.sim), **sim_set})
     sim = replace(sim, low_level=replace(sim.low_level, **low))
+    if not sim.imu.measures_yaw:  # an IMU without yaw: the estimator integrates it
+        est.setdefault("yaw_source", "gyro")
     return replace(base, sim=sim, mpc=replace(base.mpc, **mpc), gait=replace(base.gait, **gait),
                    command_filter=replace(base.command_filter, **filt),
                    estimator=replace(base.estimator, **est), tick=replace(base.tick, **tick),
@@ -92,6 +101,72 @@ def _cell(value) -> str:
 def markdown(rows: list[dict]) -> str:
     lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
     lines += ["| " + " | ".join(_cell(r.get(c)) for c in COLUMNS) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def _stats(rows: list[dict], key: str) -> list[float]:
+    return [r[key] for r in rows if isinstance(r.get(key), (int, float))
+            and not isinstance(r.get(key), bool) and math.isfinite(r[key])]
+
+
+def _spread(values: list[float], fmt: str = "{:.2f}") -> str:
+    """mean [min–max] of ``values`` ('' when none)."""
+    if not values:
+        return ""
+    mean = fmt.format(sum(values) / len(values))
+    if len(values) == 1:
+        return mean
+    return f"{mean} [{fmt.format(min(values))}–{fmt.format(max(values))}]"
+
+
+def _falls(rows: list[dict]) -> str:
+    times = [f"{r['fall_time']:.1f}" for r in rows if r["fell"]]
+    return f"{len(times)}" + (f" ({', '.join(times)} s)" if times else "")
+
+
+def _speed_ratio(rows: list[dict]) -> str:
+    for axis in ("vx", "vy", "wz"):
+        values = _stats(rows, f"{axis}_ratio")
+        if values:
+            return f"{axis} {_spread(values)}"
+    return ""
+
+
+def _largest(rows: list[dict], key: str, fmt: str = "{:.2f}", absolute: bool = False) -> str:
+    values = [abs(v) if absolute else v for v in _stats(rows, key)]
+    return fmt.format(max(values)) if values else ""
+
+
+#: The columns of the table over seeds (``--table``): header and cell of a group's rows.
+#: A new figure is one more entry.
+TABLE: tuple[tuple[str, Callable[[list[dict]], str]], ...] = (
+    ("runs", lambda rows: str(len(rows))),
+    ("falls (at)", _falls),
+    ("speed ratio mean [min–max]", _speed_ratio),
+    ("leg speed p99 (rad/s), largest", lambda rows: _largest(rows, "joint_speed_p99")),
+    ("ticks > 6.4 rad/s", lambda rows: _spread(_stats(rows, "ticks_over_6_4"), "{:.1%}")),
+    ("max leg speed / its no-load", lambda rows: _largest(rows, "leg_speed_over_no_load_max")),
+    ("torque-saturated", lambda rows: _spread(_stats(rows, "torque_saturation_share"),
+                                              "{:.1%}")),
+    ("drift (of path)", lambda rows: _spread(_stats(rows, "drift_fraction"), "{:.1%}")),
+    ("yaw drift, largest (°)", lambda rows: _largest(rows, "yaw_drift_deg", absolute=True)),
+    ("MPC failures / 10k ticks", lambda rows: _spread(_stats(rows, "failures_per_10k"),
+                                                      "{:.0f}")),
+    ("hottest motor (°C)", lambda rows: _largest(rows, "motor_temperature_max", "{:.1f}")),
+)
+
+
+def table(rows: list[dict]) -> str:
+    """A markdown table of ``rows`` grouped by scenario, profile and ``--set`` (in order of
+    first appearance): the :data:`TABLE` columns over each group's seeds."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        groups.setdefault((r["scenario"], r["profile"], r.get("set", "")), []).append(r)
+    head = ["scenario", "profile", "set", *(h for h, _ in TABLE)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for (name, profile, settings), group in groups.items():
+        cells = [name, profile, settings, *(cell(group) for _, cell in TABLE)]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -125,6 +200,44 @@ def summary(rows: list[dict]) -> dict:
                                 if r["slip_max_mm"] is not None), default=None)}
 
 
+@dataclass(frozen=True)
+class Run:
+    """One run of a sweep: a scenario at a seed on a profile with ``--set`` overrides."""
+
+    name: str
+    seed: int
+    profile: str
+    settings: tuple[str, ...] = ()
+    duration: float | None = None
+
+
+def run_one(run: Run, dump: Path | None = None) -> dict:
+    """The figures (one JSON-able row) of ``run``; its records saved to ``dump`` (npz).
+    A run depends on nothing but ``run``, so it gives the same row in any process."""
+    scenario = SCENARIOS[run.name].with_seed(run.seed)
+    if run.duration:
+        scenario = scenario.shortened(run.duration)
+    figures, records = run_scenario(scenario, loop_params(list(run.settings), run.profile))
+    if dump is not None:
+        dump.mkdir(parents=True, exist_ok=True)
+        fields = records[0].__dataclass_fields__
+        np.savez(dump / f"{run.name}_{run.profile}_s{run.seed}.npz", **{
+            f: np.array([getattr(r, f) for r in records]) for f in fields})
+    return {"profile": run.profile, "set": " ".join(run.settings),
+            **{k: _jsonable(v) for k, v in figures.items()}}
+
+
+def sweep(runs: list[Run], jobs: int = 1, dump: Path | None = None) -> Iterator[dict]:
+    """The rows of ``runs`` in their order, computed in ``jobs`` processes (spawned: a
+    worker shares no state with this one)."""
+    if jobs <= 1:
+        yield from (run_one(r, dump) for r in runs)
+        return
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        yield from pool.map(run_one, runs, [dump] * len(runs))
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -134,46 +247,59 @@ def main(argv=None) -> int:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0],
                         help="seeds (0 = nominal start phase and noise seed 0)")
     parser.add_argument("--duration", type=float, help="cut every scenario to this (s)")
-    parser.add_argument("--set", nargs="+", default=[], metavar="GROUP.NAME=VALUE")
-    parser.add_argument("--profile", choices=PROFILES, default="ideal",
-                        help="simulator profile (default ideal)")
+    parser.add_argument("--set", nargs="+", action="append", metavar="GROUP.NAME=VALUE",
+                        help="overrides; repeat --set for variants, each run with every one")
+    parser.add_argument("--profile", choices=PROFILES, nargs="+", default=["ideal"],
+                        help="simulator profile(s) (default ideal)")
+    parser.add_argument("--jobs", type=int, default=1,
+                        help="parallel processes (the rows and their order do not change)")
     parser.add_argument("--markdown", type=Path, help="append a markdown table to this file")
     parser.add_argument("--dump", type=Path, help="save each run's records (npz) here")
     parser.add_argument("--summary", action="store_true",
                         help="print a last line of totals (failed MPC ticks per 10,000, ...)")
+    parser.add_argument("--table", action="store_true",
+                        help="print a markdown table over the seeds of each scenario/profile")
+    parser.add_argument("--rows", type=Path, nargs="+",
+                        help="take the rows from these files (this script's output) instead "
+                             "of running; with --table, --markdown, --summary")
     args = parser.parse_args(argv)
     if args.list:
         for name, s in SCENARIOS.items():
             print(f"{name:24s} {s.duration:5.1f} s  segments={list(s.segments)} "
                   f"pushes={list(s.pushes)}")
         return 0
+    if args.rows:
+        rows = [json.loads(line) for path in args.rows for line in path.read_text().splitlines()
+                if line.strip() and "summary" not in json.loads(line)]
+        report(rows, args)
+        return 0
     names = list(SCENARIOS) if args.all else [
         n for pattern in args.names for n in SCENARIOS if fnmatch.fnmatch(n, pattern)]
     if not names:
         parser.error("no scenario selected (see --list)")
-    params = loop_params(args.set, args.profile)
+    variants = [tuple(v) for v in args.set or [[]]]
+    for profile in args.profile:
+        for settings in variants:
+            loop_params(list(settings), profile)  # a bad --set fails here, before any run
+    runs = [Run(name, seed, profile, settings, args.duration) for name in names
+            for profile in args.profile for settings in variants for seed in args.seeds]
     rows = []
-    for name in names:
-        for seed in args.seeds:
-            scenario = SCENARIOS[name].with_seed(seed)
-            if args.duration:
-                scenario = scenario.shortened(args.duration)
-            figures, records = run_scenario(scenario, params)
-            row = {"profile": args.profile, "set": " ".join(args.set),
-                   **{k: _jsonable(v) for k, v in figures.items()}}
-            rows.append(row)
-            print(json.dumps(row), flush=True)
-            if args.dump:
-                args.dump.mkdir(parents=True, exist_ok=True)
-                fields = records[0].__dataclass_fields__
-                np.savez(args.dump / f"{name}_s{seed}.npz", **{
-                    f: np.array([getattr(r, f) for r in records]) for f in fields})
+    for row in sweep(runs, args.jobs, args.dump):
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    report(rows, args)
+    return 0
+
+
+def report(rows: list[dict], args: argparse.Namespace) -> None:
+    """What the options ask for after the rows: totals, the table, the markdown file."""
     if args.summary:
         print(json.dumps(summary(rows)), flush=True)
+    if args.table:
+        print(table(rows), end="", flush=True)
     if args.markdown:
         with args.markdown.open("a") as out:
             out.write(markdown(rows))
-    return 0
 
 
 if __name__ == "__main__":

@@ -8,9 +8,17 @@ Modes (``LowLevelParams.control_mode``):
   sole wrenches (the static weight split when no fresh wrench command exists).
 * ``position``: stiff NAO-like servos ``tau = Kp_s (q_target - q) - Kd_s v`` tracking
   ``q_target = q_plan(t) + tau_ff / Kp_s`` (the feed-forward as a target offset).
-* ``stiffness``: NAO's own interface: the servos track the planned positions alone
-  (no feed-forward, no sole wrenches), the targets refreshed every ``dcm_period`` (the
-  DCM cycle) and held in between; the torque limit is the motors' stiffness.
+* ``stiffness``: NAO's own interface: position targets only (no torque feed-forward),
+  refreshed every ``dcm_period`` (the DCM cycle) and held in between; the torque limit
+  is the motors' stiffness. ``stiffness_offset`` says what the targets are:
+  ``none``, the planned positions; ``static``, the planned positions offset by the
+  torques that hold the planned posture still on the lever-rule weight split (gravity
+  and support) over the servo's stiffness; ``planned``, offset by the plan's whole-body
+  feed-forward (its motion and sole wrenches, as ``position`` mode) over the servo's
+  stiffness. The offsets are what a robot-side client that knows its servo gains can
+  send in position targets. Why: the MPC plans from the measured joint angles, so a target
+  equal to the plan sits where gravity has already pushed the joint and holds no load;
+  every tick the joints give way a little more and the robot sinks (docs/simulator.md).
 
 Feed-forward rate: with ``feedforward_period`` > 0 the whole-body feed-forward is
 recomputed on that grid of sim time and held in between, as NAO's motor boards take a
@@ -54,6 +62,7 @@ from nao_locomotion.sim.commands import (
 from nao_locomotion.sim.feedforward import WholeBodyFeedforward
 
 MODES = ("torque", "position", "stiffness")
+STIFFNESS_OFFSETS = ("none", "static", "planned")
 
 
 @dataclass(frozen=True)
@@ -87,6 +96,12 @@ class LowLevelParams:
     feedforward_period: float = param(0.0, "s", "the whole-body feed-forward is recomputed "
                                       "this often and held in between (0: every physics "
                                       "step; the nao profile: the DCM cycle)", 0.0, 0.1)
+    stiffness_offset: str = param("planned", "", "stiffness mode: position targets = the "
+                                  "plan (none), or the plan offset, over the servo "
+                                  "stiffness, by the torques holding its posture still on "
+                                  "the lever-rule weight split (static) or by the plan's "
+                                  "whole-body feed-forward (planned)",
+                                  choices=STIFFNESS_OFFSETS)
 
 
 @dataclass(frozen=True)
@@ -243,13 +258,13 @@ class LowLevelController:
             return self._servo(q_ref + tau_ff / (p.servo_kp * self.effort))
         assert self.plan is not None  # not holding
         sample = self.plan.evaluate(t)
-        if p.control_mode == "stiffness":
+        offset = p.stiffness_offset if p.control_mode == "stiffness" else "planned"
+        if offset == "none" or (p.control_mode == "position" and not p.position_feedforward):
             return self._servo(sample.q)
         tau_ff = self._held_feedforward(t, False, lambda: self._plan_feedforward(
-            sample, state.base_quat_xyzw, t))
-        if p.control_mode == "position":
-            return self._servo(sample.q + (tau_ff / (p.servo_kp * self.effort)
-                                           if p.position_feedforward else 0.0))
+            sample, state.base_quat_xyzw, t, offset))
+        if p.control_mode != "torque":
+            return self._servo(sample.q + tau_ff / (p.servo_kp * self.effort))
         return p.torque_kp, p.torque_kd, sample.q, sample.v, tau_ff
 
     def _held_feedforward(self, t: float, holding: bool, compute) -> np.ndarray:
@@ -266,11 +281,17 @@ class LowLevelController:
         zero = np.zeros_like(q)
         return self.ff.torques(q, zero, zero, base_quat_xyzw, wrenches)
 
-    def _plan_feedforward(self, sample, base_quat_xyzw, t: float) -> np.ndarray:
+    def _plan_feedforward(self, sample, base_quat_xyzw, t: float, offset: str) -> np.ndarray:
+        """The plan's whole-body feed-forward (``planned``), or the torques holding its
+        posture still on the lever-rule weight split (``static``)."""
         fresh = self._fresh_wrenches(t)
-        wrenches = (fresh if fresh is not None
-                    else self.ff.static_wrenches(sample.q, base_quat_xyzw))
-        return self.ff.torques(sample.q, sample.v, sample.a, base_quat_xyzw, wrenches)
+        if offset == "static" or fresh is None:
+            wrenches = self.ff.static_wrenches(sample.q, base_quat_xyzw)
+        else:
+            wrenches = fresh
+        zero = np.zeros_like(sample.q)
+        v, a = (zero, zero) if offset == "static" else (sample.v, sample.a)
+        return self.ff.torques(sample.q, v, a, base_quat_xyzw, wrenches)
 
     def _servo(self, target: np.ndarray) -> tuple:
         return self.params.servo_kp, self.params.servo_kd, target, 0.0, 0.0
