@@ -14,7 +14,9 @@ Figures (one JSON line):
 * the same core torque-mode figures with the ``nao`` simulator profile (motor model,
   play, friction, transport delay, NAO's sensors), suffixed ``_nao``, and the CPU time
   per step of both profiles (``core_step_cpu_us``: process time, less sensitive to
-  other processes than wall time).
+  other processes than wall time), and ``core_step_cpu_us_held``: the ``ideal`` core
+  with the whole-body feed-forward held for the 10 ms DCM cycle (``feedforward_period``,
+  as the ``nao`` profile does).
 """
 
 from __future__ import annotations
@@ -131,6 +133,9 @@ def main() -> None:
     torque, steps = core_torque(sim)
     nao = Simulator(sim_profile("nao", SimParams(low_level=LowLevelParams(control_mode="torque"))))
     torque_nao, steps_nao = core_torque(nao)
+    held = Simulator(SimParams(low_level=LowLevelParams(control_mode="torque",
+                                                        feedforward_period=0.01)))
+    core_torque(held)
     node = node_rtf()
     print(json.dumps({
         "bench": "sim",
@@ -146,6 +151,7 @@ def main() -> None:
         "core_step_us_median_nao": round(float(np.median(steps_nao)) * 1e6, 1),
         "core_step_us_p95_nao": round(float(np.percentile(steps_nao, 95)) * 1e6, 1),
         "core_step_cpu_us_nao": round(nao.cpu_per_step * 1e6, 1),
+        "core_step_cpu_us_held": round(held.cpu_per_step * 1e6, 1),
         "core_torque_over_bare": round(torque / bare, 3),
         "node_over_bare": round(node / bare, 3),
         "fallen": sim.observation().fallen,
