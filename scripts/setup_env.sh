@@ -42,3 +42,5 @@ colcon build --symlink-install "${SKIP[@]}" --event-handlers console_direct- \
 
 # The MPC's fast QP path (AVX2 HPIPM), once the workspace is built and importable.
 scripts/install_fast_hpipm.sh
+# The MPC's linearisation at -O2 (once per OCP; minutes of gcc the first time).
+scripts/build_mpc_cache.sh

@@ -6,7 +6,8 @@
    a first start compiles in ~25 s).
 
 Both land in ``~/.cache/nao_mpc`` and are used from then on; a changed OCP falls back to the
--O1 first-use build until this is run again.
+-O1 first-use build until this is run again. ``--if-missing`` compiles only what the cache
+lacks (``make setup`` runs it: a no-op once built).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from __future__ import annotations
 import sys
 import time
 
-from nao_locomotion.mpc.compiled import OPTIMIZED_CFLAGS, compile_function
+from nao_locomotion.mpc.compiled import OPTIMIZED_CFLAGS, compile_function, optimization_level
 from nao_locomotion.mpc.config import MpcConfig
 from nao_locomotion.mpc.hpipm_library import install
 
@@ -27,6 +28,9 @@ def main(argv=None) -> int:
 
     mpc = CentroidalMPC(MpcConfig())
     for function in mpc.compiled_functions():
+        if "--if-missing" in args and optimization_level(function) == OPTIMIZED_CFLAGS[0]:
+            continue
+        print(f"{function.name()}: compiling at -O2", flush=True)
         start = time.perf_counter()
         compile_function(function, OPTIMIZED_CFLAGS)
         print(f"{function.name()}: -O2 in {time.perf_counter() - start:.0f} s", flush=True)
