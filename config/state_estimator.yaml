@@ -29,8 +29,8 @@ state_estimator:
     max_kinematic_jump: 0.05
     # world x, y of the soles' midpoint when the filter starts [m]
     initial_feet_center: [0.0, 0.0]
-    # imu: the IMU orientation's yaw; gyro: integrate yaw from the gyro (an IMU without yaw, as NAO's; use with the simulator's nao profile)
-    yaw_source: "imu"
+    # imu: the IMU orientation's yaw; gyro: integrate yaw from the gyro (an IMU without yaw, as NAO's); auto: gyro when the IMU's orientation covariance gives its yaw as unknown (variance >= 1 rad^2, the simulator's nao profile), else imu
+    yaw_source: "auto"
     # yaw_source gyro: assumed gyro bias uncertainty, for the reported yaw drift bound [rad/s]
     gyro_bias_std: 0.001
     # yaw_source gyro: gyro white noise density, for the reported yaw drift bound [rad/s/sqrt(Hz)]

@@ -180,6 +180,24 @@ def test_gyro_yaw_reports_its_drift_bound_in_the_orientation_covariance(robot, w
     assert state.yaw_std > 0.001 * (walk.t[-1] - walk.t[0]) * 0.99
     np.testing.assert_allclose(state.orientation_covariance,
                                np.diag([1e-6, 2e-6, state.yaw_std**2]))
-    imu = StateEstimator(robot=robot).step(
+    imu = StateEstimator(EstimatorParams(yaw_source="imu"), robot).step(
         dataclasses.replace(walk.observation(0), orientation_covariance=imu_cov), 0.0)
     np.testing.assert_array_equal(imu.orientation_covariance, imu_cov)
+
+
+def test_auto_yaw_source_integrates_only_when_the_imu_gives_its_yaw_as_unknown(robot, walk):
+    """The scripted walk's IMU reads yaw 0 while the torso turns; auto follows the IMU when
+    its yaw variance is small and integrates the gyro when it is pi^2 (no yaw)."""
+    def final(cov, source="auto"):
+        est = StateEstimator(EstimatorParams(yaw_source=source), robot)
+        for k in range(walk.t.size):
+            obs = dataclasses.replace(walk.observation(k), orientation_covariance=cov)
+            state = est.step(obs, float(walk.t[k]))
+        return state
+    known, unknown = np.diag([1e-6, 1e-6, 1e-6]), np.diag([1e-6, 1e-6, np.pi**2])
+    assert final(known).yaw_std == 0.0
+    np.testing.assert_array_equal(final(known).orientation, final(known, "imu").orientation)
+    np.testing.assert_array_equal(final(unknown).orientation,
+                                  final(unknown, "gyro").orientation)
+    assert final(unknown).yaw_std > 0.0
+    assert final(None).yaw_std == 0.0  # no covariance: nothing says the yaw is unknown

@@ -8,7 +8,9 @@ at z = 0; the base is the torso frame; the IMU frame is fixed on the torso.
 * orientation: the IMU's orientation quaternion (rotated to the torso frame); with
   ``yaw_source: gyro`` (an IMU that gives roll and pitch only, as NAO's) its roll and
   pitch with the yaw integrated from the gyro (:class:`GyroYaw`), which drifts;
-  ``BaseState.yaw_std`` bounds that drift;
+  ``BaseState.yaw_std`` bounds that drift; ``auto`` (the default) integrates when the
+  sample's orientation covariance says the IMU has no yaw (a yaw variance of at least
+  ``UNKNOWN_YAW_VARIANCE``: the simulator's ``nao`` profile sends π²);
 * angular velocity: the gyro (torso axes);
 * contact: hysteresis on each sole's normal force (:class:`ContactDetector`);
 * position and linear velocity: :class:`BaseKalmanFilter`, driven by the accelerometer,
@@ -37,6 +39,12 @@ from nao_locomotion.estimation.leg_kinematics import LegKinematics, MissingJoint
 from nao_locomotion.model import RobotModel, load_robot_model
 from nao_locomotion.parameters import ParameterError, param
 
+#: rad^2: an IMU orientation yaw variance from which on the IMU is taken to have no yaw.
+UNKNOWN_YAW_VARIANCE = 1.0
+
+
+def _yaw_unknown(covariance) -> bool:
+    return covariance is not None and float(np.asarray(covariance)[2, 2]) >= UNKNOWN_YAW_VARIANCE
 
 @dataclass(frozen=True)
 class EstimatorParams:
@@ -74,9 +82,11 @@ class EstimatorParams:
                                       0.005, 10.0)
     initial_feet_center: tuple[float, ...] = param((0.0, 0.0), "m", "world x, y of the "
                                                    "soles' midpoint when the filter starts")
-    yaw_source: str = param("imu", "", "imu: the IMU orientation's yaw; gyro: integrate yaw "
-                            "from the gyro (an IMU without yaw, as NAO's; use with the "
-                            "simulator's nao profile)", choices=("imu", "gyro"))
+    yaw_source: str = param("auto", "", "imu: the IMU orientation's yaw; gyro: integrate "
+                            "yaw from the gyro (an IMU without yaw, as NAO's); auto: gyro "
+                            "when the IMU's orientation covariance gives its yaw as unknown "
+                            "(variance >= 1 rad^2, the simulator's nao profile), else imu",
+                            choices=("imu", "gyro", "auto"))
     gyro_bias_std: float = param(0.001, "rad/s", "yaw_source gyro: assumed gyro bias "
                                  "uncertainty, for the reported yaw drift bound", 0.0, 1.0)
     gyro_noise_density: float = param(0.002, "rad/s/sqrt(Hz)", "yaw_source gyro: gyro white "
@@ -178,7 +188,7 @@ class StateEstimator:
         self.kinematics = LegKinematics(robot if robot is not None else load_robot_model())
         self.contacts = ContactDetector(p.contact_on_force, p.contact_off_force)
         self.gyro_yaw = (GyroYaw(p.gyro_bias_std, p.gyro_noise_density)
-                         if p.yaw_source == "gyro" else None)
+                         if p.yaw_source != "imu" else None)
         self.filter = BaseKalmanFilter(KalmanNoise(
             accel=p.accel_noise, position=p.position_process_noise,
             stance_foot=p.stance_foot_noise, swing_foot=p.swing_foot_noise,
@@ -217,8 +227,10 @@ class StateEstimator:
         R_ti = self.kinematics.R_torso_imu
         R = rotation_from_quaternion(obs.imu_orientation) @ R_ti.T
         omega = R_ti @ np.asarray(obs.imu_angular_velocity, dtype=float)
-        if self.gyro_yaw is not None:
-            R = self.gyro_yaw.step(R, omega, t)
+        gyro_yaw = self.gyro_yaw if (self.params.yaw_source == "gyro" or _yaw_unknown(
+            obs.orientation_covariance)) else None
+        if gyro_yaw is not None:
+            R = gyro_yaw.step(R, omega, t)
         f_torso = R_ti @ np.asarray(obs.imu_linear_acceleration, dtype=float)
         rel_world = r @ R.T
         # The contact point: the centre of pressure, a material point of the sole.
@@ -240,10 +252,10 @@ class StateEstimator:
         Pv = kf.P[3:6, 3:6]
         orientation_cov = (None if obs.orientation_covariance is None
                            else np.asarray(obs.orientation_covariance, dtype=float).copy())
-        if self.gyro_yaw is not None and orientation_cov is not None:
+        if gyro_yaw is not None and orientation_cov is not None:
             # The yaw is the integrated one, not the IMU's (which may have none).
             orientation_cov[2, :] = orientation_cov[:, 2] = 0.0
-            orientation_cov[2, 2] = self.gyro_yaw.yaw_std ** 2
+            orientation_cov[2, 2] = gyro_yaw.yaw_std ** 2
         self._last = BaseState(
             t=t, valid=True, position=kf.position,
             orientation=quaternion_from_rotation(R),
@@ -253,7 +265,7 @@ class StateEstimator:
             soles_world=kf.soles, position_covariance=kf.P[0:3, 0:3].copy(),
             velocity_covariance_world=Pv.copy(), velocity_covariance_torso=R.T @ Pv @ R,
             orientation_covariance=orientation_cov,
-            yaw_std=0.0 if self.gyro_yaw is None else self.gyro_yaw.yaw_std,
+            yaw_std=0.0 if gyro_yaw is None else gyro_yaw.yaw_std,
             restarted=restart)
         return self._last
 
