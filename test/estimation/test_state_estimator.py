@@ -174,10 +174,10 @@ def test_gyro_yaw_reports_its_drift_bound_in_the_orientation_covariance(robot, w
     the IMU's (an IMU without yaw says pi^2); roll and pitch stay the IMU's."""
     imu_cov = np.diag([1e-6, 2e-6, np.pi**2])
     est = StateEstimator(EstimatorParams(yaw_source="gyro", gyro_bias_std=0.001), robot)
-    for k in range(walk.t.size):
+    for k in range(400):  # 0.8 s
         obs = dataclasses.replace(walk.observation(k), orientation_covariance=imu_cov)
         state = est.step(obs, float(walk.t[k]))
-    assert state.yaw_std > 0.001 * (walk.t[-1] - walk.t[0]) * 0.99
+    assert state.yaw_std > 0.001 * (walk.t[399] - walk.t[0]) * 0.99
     np.testing.assert_allclose(state.orientation_covariance,
                                np.diag([1e-6, 2e-6, state.yaw_std**2]))
     imu = StateEstimator(EstimatorParams(yaw_source="imu"), robot).step(
@@ -186,18 +186,30 @@ def test_gyro_yaw_reports_its_drift_bound_in_the_orientation_covariance(robot, w
 
 
 def test_auto_yaw_source_integrates_only_when_the_imu_gives_its_yaw_as_unknown(robot, walk):
-    """The scripted walk's IMU reads yaw 0 while the torso turns; auto follows the IMU when
-    its yaw variance is small and integrates the gyro when it is pi^2 (no yaw)."""
+    """The torso walks straight (heading 0, as the IMU says) while the gyro reads a yaw
+    rate bias of 0.1 rad/s: auto keeps the IMU's heading when its yaw variance is small,
+    and integrates the gyro (0.08 rad after 0.8 s) when the variance is pi^2 (no yaw)."""
     def final(cov, source="auto"):
         est = StateEstimator(EstimatorParams(yaw_source=source), robot)
-        for k in range(walk.t.size):
-            obs = dataclasses.replace(walk.observation(k), orientation_covariance=cov)
-            state = est.step(obs, float(walk.t[k]))
+        for k in range(401):  # 0.8 s
+            obs = walk.observation(k)
+            gyro = np.asarray(obs.imu_angular_velocity) + np.array([0.0, 0.0, 0.1])
+            state = est.step(dataclasses.replace(obs, imu_angular_velocity=gyro,
+                                                 orientation_covariance=cov), float(walk.t[k]))
         return state
+
+    def heading(state):
+        R = rotation_from_quaternion(state.orientation)
+        return np.arctan2(R[1, 0], R[0, 0])
+
     known, unknown = np.diag([1e-6, 1e-6, 1e-6]), np.diag([1e-6, 1e-6, np.pi**2])
-    assert final(known).yaw_std == 0.0
-    np.testing.assert_array_equal(final(known).orientation, final(known, "imu").orientation)
-    np.testing.assert_array_equal(final(unknown).orientation,
+    auto_known, auto_unknown = final(known), final(unknown)
+    assert abs(heading(auto_known)) < 0.005
+    assert auto_known.yaw_std == 0.0
+    np.testing.assert_array_equal(auto_known.orientation, final(known, "imu").orientation)
+    assert heading(auto_unknown) == pytest.approx(0.08, abs=0.005)
+    np.testing.assert_array_equal(auto_unknown.orientation,
                                   final(unknown, "gyro").orientation)
-    assert final(unknown).yaw_std > 0.0
-    assert final(None).yaw_std == 0.0  # no covariance: nothing says the yaw is unknown
+    assert auto_unknown.yaw_std > 0.0
+    # No covariance: nothing says the yaw is unknown.
+    assert abs(heading(final(None))) < 0.005
