@@ -120,7 +120,8 @@ def random_push_profile(seed: int, duration: float = 60.0) -> Scenario:
             float(rng.uniform(-limits.max_backward_speed, limits.max_forward_speed)),
             float(rng.uniform(-limits.max_lateral_speed, limits.max_lateral_speed)),
             float(rng.uniform(-limits.max_yaw_rate, limits.max_yaw_rate)))
-        segments.append((round(t, 3), tuple(round(c, 3) for c in command)))
+        vx, vy, wz = (round(c, 3) for c in command)
+        segments.append((round(t, 3), (vx, vy, wz)))
         t += float(rng.uniform(2.0, 4.0))
     pushes = []
     t = float(rng.uniform(3.0, 6.0))
