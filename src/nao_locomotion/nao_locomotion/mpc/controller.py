@@ -152,7 +152,9 @@ class CentroidalMPC:
             capture_gain=cfg.capture_gain, slack=cfg.com_reference_slack,
             yaw_slack=cfg.yaw_reference_slack, relax_time=cfg.com_relax_time,
             max_step_length=cfg.max_step_length, min_width_fraction=cfg.min_width_fraction,
-            max_extra_width=cfg.max_extra_width, max_foot_yaw=cfg.max_foot_yaw)
+            max_extra_width=cfg.max_extra_width, max_foot_yaw=cfg.max_foot_yaw,
+            z_gain=cfg.swing_z_gain, tilt_gain=cfg.swing_tilt_gain,
+            node0_height=cfg.node0_height_correction, node0_tilt=cfg.node0_tilt_correction)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):
@@ -311,7 +313,7 @@ class CentroidalMPC:
         rot, pos = rot.reshape(2, 3, 3), pos.reshape(2, 3)  # rot[sole] = R^T
         sole_yaws = np.arctan2(rot[:, 0, 1], rot[:, 0, 0])
         params = self.references.update(t, schedule, command, com, x0[0:3] / self.ocp.mass,
-                                        yaw_of(x0[9:13]), (pos, sole_yaws))
+                                        yaw_of(x0[9:13]), (pos, sole_yaws, rot[:, 2, :]))
         X, U = self._warm_start(x0, t, params)
         stage_bounds = self.bounds.of_schedule(schedule)
         self._contact = schedule.contact

@@ -5,7 +5,9 @@ Per stage k (x_k, u_k, p_k) the OCP has
 * dynamics ``x_{k+1} = F(x_k, u_k)`` (:mod:`nao_locomotion.mpc.dynamics`),
 * path rows ``c(x, u, p)`` with bounds switched by the contact flags σ (see
   :func:`stage_bounds`): per sole the 6-D velocity of the sole frame (LOCAL_WORLD_ALIGNED;
-  zero in stance; in swing ``v_z + K (z − z_ref) = v_z^ref`` and ``ω_x = ω_y = 0``); joint
+  zero in stance; in swing ``v_z + K (z − z_ref) = v_z^ref`` and the flat-foot rows
+  ``ω_x − K_t (n_y − n_y^ref) = 0``, ``ω_y + K_t (n_x − n_x^ref) = 0``, n the sole normal in
+  world axes, n^ref = 0 (flat) but at node 0, see :mod:`~nao_locomotion.mpc.references`); joint
   position and velocity limits as bounds,
 * the friction cone by its inner pyramid, as an input parametrisation with the same
   physics: each corner force is ``F_c = G λ_c`` with the columns of G the pyramid's edges
@@ -47,7 +49,9 @@ P_VEL, P_ANG_MOM, P_COM_XY, P_BASE_Z, P_YAW = (
     slice(6, 9), slice(9, 12), slice(12, 14), 14, 15)
 P_FOOT_XY, P_FOOT_YAW, P_FOOT_W, P_FORCE_Z, P_YAW_W = (
     slice(16, 20), slice(20, 22), slice(22, 24), slice(24, 26), slice(26, 28))
-N_PARAM = 28
+#: per foot (n_x, n_y) of the sole normal the swing tilt feedback steers to (0 = flat)
+P_TILT_REF = slice(28, 32)
+N_PARAM = 32
 
 N_VEL_ROWS = 6 * len(SOLE_FRAMES)
 CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
@@ -122,11 +126,18 @@ class CentroidalOcp:
         q = x[6:]
         v = self.applied_velocity(x, self.dynamics_input(u))
         rows = []
-        for foot, (_, pos, jac) in enumerate(self._sole_terms(q)):
+        cfg = self.config
+        for foot, (rot, pos, jac) in enumerate(self._sole_terms(q)):
             twist = jac @ v
             swing = 1 - p[P_CONTACT][foot]
-            z_feedback = self.config.swing_z_gain * swing * (pos[2] - p[P_SWING_ZREF][foot])
-            rows.append(ca.vertcat(twist[0:2], twist[2] + z_feedback, twist[3:6]))
+            z_feedback = cfg.swing_z_gain * swing * (pos[2] - p[P_SWING_ZREF][foot])
+            # ω = K n × e_z turns the sole normal n towards its reference (flat: e_z); for
+            # a small tilt ṅ = −K (n − e_z): the swing sole lands flat, not as it lifted off.
+            tilt = p[P_TILT_REF][2 * foot:2 * foot + 2]
+            k_tilt = cfg.swing_tilt_gain * swing
+            rows.append(ca.vertcat(twist[0:2], twist[2] + z_feedback,
+                                   twist[3] - k_tilt * (rot[1, 2] - tilt[1]),
+                                   twist[4] + k_tilt * (rot[0, 2] - tilt[0]), twist[5]))
         return ca.vertcat(*rows)
 
     def state_residual(self, x, p):

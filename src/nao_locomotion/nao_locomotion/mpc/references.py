@@ -15,7 +15,13 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
   is at its own planned foothold), weighted over swing progress ≥ ``foothold_window`` and
   at touchdown; the yaw target ψ(k_td) is weighted over the whole swing;
 * swing height reference z_ref_k integrated backwards from z = 0 at touchdown, for the
-  optional height feedback of the v_z row.
+  optional height feedback of the v_z row; the sole normal's reference is flat (0);
+* node 0 (the measured state, fixed in the QP): the height and tilt references are moved
+  towards the measured sole so that their feedback asks at most ``node0_height`` m/s and
+  ``node0_tilt`` rad/s. Node 0's joint speeds are pinned by the measured momentum and the
+  stance sole; a full correction there (K = 20 1/s: 1 cm = 0.2 m/s on top of the swing
+  profile's 0.3 m/s) made most of the infeasible QPs of walking at 0.3 m/s. The nodes
+  after it, whose momentum the forces change, correct the rest.
 """
 
 from __future__ import annotations
@@ -37,6 +43,7 @@ from nao_locomotion.mpc.ocp import (
     P_FORCE_Z,
     P_SWING_VZ,
     P_SWING_ZREF,
+    P_TILT_REF,
     P_VEL,
     P_YAW,
     P_YAW_W,
@@ -77,11 +84,13 @@ class ReferenceGenerator:
         corner_centre: (2,) x/y of the corner centroid in a sole frame (m).
         toe_length: sole origin to toe (m).
         foothold_window, capture_gain, slack (m), yaw_slack (rad), relax_time (s),
-        max_step_length (m), min_width_fraction, max_extra_width (m), max_foot_yaw (rad):
+        max_step_length (m), min_width_fraction, max_extra_width (m), max_foot_yaw (rad),
+        z_gain, tilt_gain (1/s), node0_height (m/s), node0_tilt (rad/s):
             the MpcConfig fields ``foothold_window``, ``capture_gain``,
             ``com_reference_slack``, ``yaw_reference_slack``, ``com_relax_time``,
             ``max_step_length``, ``min_width_fraction``, ``max_extra_width``,
-            ``max_foot_yaw``.
+            ``max_foot_yaw``, ``swing_z_gain``, ``swing_tilt_gain``,
+            ``node0_height_correction``, ``node0_tilt_correction``.
     """
 
     mass: float
@@ -99,6 +108,10 @@ class ReferenceGenerator:
     min_width_fraction: float
     max_extra_width: float
     max_foot_yaw: float
+    z_gain: float = 0.0
+    tilt_gain: float = 0.0
+    node0_height: float = np.inf
+    node0_tilt: float = np.inf
     state: ReferenceState | None = None
 
     def reset(self):
@@ -110,10 +123,11 @@ class ReferenceGenerator:
         Args:
             t: time of node 0 (s). command: (vx, vy, wz) heading frame.
             com / com_velocity: estimated CoM (3,) (m) and its velocity (3,) (m/s), world.
-            yaw: estimated base heading (rad). soles: (2, 3) sole origins (m) and their
-                yaws as a (2,) array in ``soles_yaw`` order: ``soles = (positions, yaws)``.
+            yaw: estimated base heading (rad). soles: ``(positions, yaws, normals)`` of
+                the estimate's soles: (2, 3) origins (m), (2,) yaws (rad), (2, 3) unit
+                normals (world).
         """
-        positions, sole_yaws = soles
+        positions, sole_yaws, normals = soles
         vx, vy, wz = (float(c) for c in command)
         n1, dt = schedule.contact.shape[0], schedule.dt
         centre = np.mean([positions[f, :2] + _rot_z(sole_yaws[f]) @ self.corner_centre
@@ -161,7 +175,23 @@ class ReferenceGenerator:
                                               positions[foot], com_path, yaws, v_world,
                                               capture, standing[1 - foot])
             standing[foot] = (target, yaw_td)
+        self._node0_feedback(p[0], positions[:, 2], normals[:, :2])
         return p
+
+    def _node0_feedback(self, p0, heights, tilts):
+        """Node 0's height and tilt references within the correction limits of the
+        measured swing soles (``heights`` (2,) m, ``tilts`` (2, 2) normals' x/y)."""
+        for foot in np.flatnonzero(p0[P_CONTACT] < 0.5):
+            z = P_SWING_ZREF.start + foot
+            if self.z_gain > 0:
+                limit = self.node0_height / self.z_gain
+                p0[z] = heights[foot] - np.clip(heights[foot] - p0[z], -limit, limit)
+            if self.tilt_gain > 0:
+                n = tilts[foot]
+                limit = self.node0_tilt / self.tilt_gain
+                scale = min(1.0, limit / max(float(np.linalg.norm(n)), 1e-12))
+                tilt = slice(P_TILT_REF.start + 2 * foot, P_TILT_REF.start + 2 * foot + 2)
+                p0[tilt] = n * (1.0 - scale)
 
     def _swing_foot(self, p, schedule, foot, start, touchdown, position, com_path, yaws,
                     v_world, capture, other):
