@@ -20,7 +20,8 @@ are compared in ``bench_mpc_solvers.py``.
 slacks, no accepted last iterates, unscaled forces) in the same process,
 alternating rounds of the model-plant (with the RTI plan's distance to the converged plan
 at 3 ticks) and closed-loop runs, with the ratios of their times (shared-machine noise
-cancels partly).
+cancels partly). ``--compare-before``: the same for the default against ``BEFORE``, the
+swing feedback before issue 14's fix (full height feedback at node 0, no tilt feedback).
 """
 
 from __future__ import annotations
@@ -46,6 +47,8 @@ DOUBLE, SWING, HEIGHT = 0.1, 0.3, 0.02
 CLOSED_LOOP_S = 5.0  #: sim seconds of the in-process closed-loop walk
 SEED_QP = {"soft_constraints": False, "qp_accept_tol": 0.0, "qp_force_scale": 1.0}
 SLACKS = {"soft_constraints": True, "qp_force_scale": 10.0}  #: issue 14's slacked, elastic QP
+#: the swing rows before issue 14's fix: node 0 asks the full height feedback, ω_x = ω_y = 0
+BEFORE = {"swing_tilt_gain": 0.0, "node0_height_correction": 10.0}
 
 
 def answer_figures(results) -> dict:
@@ -224,14 +227,16 @@ def closed_loop(duration=CLOSED_LOOP_S, command=(0.2, 0.0, 0.0), config=None):
             "fell": bool(any(r.fallen for r in records)), **answer_figures(results)}
 
 
-def compare_seed(rounds=2):
-    """The slacked, elastic MPC vs the seed's hard QP, alternating; medians and ratios."""
+def compare_seed(rounds=2, configs=None):
+    """Two configurations alternating (default: the slacked, elastic MPC vs the seed's hard
+    QP); medians and the ratios of the first to the second."""
     keys = ("median_ms", "p95_ms", "cpu_median_ms", "cpu_p95_ms", "qp_iterations_median",
             "rti_vs_converged_q_max_rad", "rti_vs_converged_force_max_N",
             "qp_iterations_p95", "qp_iterations_max", "failures", "failure_causes",
             "slack_ticks", "slack_max", "fresh_plan_violation_p99_max")
-    configs = {"slacks": replace(MpcConfig(), **SLACKS),
-               "seed_qp": replace(MpcConfig(), **SEED_QP)}
+    configs = configs or {"slacks": replace(MpcConfig(), **SLACKS),
+                          "seed_qp": replace(MpcConfig(), **SEED_QP)}
+    first, second = configs
     out = {name: {"model_plant": [], "closed_loop_walk": []} for name in configs}
     for _ in range(rounds):
         for name, config in configs.items():
@@ -242,10 +247,10 @@ def compare_seed(rounds=2):
     ratios = {}
     for part in ("model_plant", "closed_loop_walk"):
         for k in ("median_ms", "p95_ms", "cpu_median_ms", "cpu_p95_ms"):
-            ratio = [d[k] / s[k] for d, s in zip(out["slacks"][part], out["seed_qp"][part],
+            ratio = [d[k] / s[k] for d, s in zip(out[first][part], out[second][part],
                                                   strict=True)]
             ratios[f"{part}_{k}"] = [round(r, 3) for r in ratio]
-    return {"rounds": out, "ratio_slacks_to_seed": ratios}
+    return {"rounds": out, f"ratio_{first}_to_{second}": ratios}
 
 
 def main():
@@ -253,11 +258,20 @@ def main():
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--compare-seed", action="store_true",
                         help="the slacked MPC against the seed's hard QP, alternating")
-    parser.add_argument("--rounds", type=int, default=2, help="rounds of --compare-seed")
+    parser.add_argument("--compare-before", action="store_true",
+                        help="the default against the swing feedback before issue 14's fix")
+    parser.add_argument("--rounds", type=int, default=2,
+                        help="rounds of --compare-seed / --compare-before")
     parser.add_argument("--seed-qp", action="store_true",
                         help="benchmark the seed's hard QP instead of the default")
     args = parser.parse_args()
     load = os.getloadavg()
+    if args.compare_before:
+        configs = {"default": MpcConfig(), "before": replace(MpcConfig(), **BEFORE)}
+        print(json.dumps({"bench": "mpc_vs_before", **compare_seed(args.rounds, configs),
+                          "load_average_before_after": [round(v, 2)
+                                                        for v in load + os.getloadavg()]}))
+        return
     if args.compare_seed:
         print(json.dumps({"bench": "mpc_vs_seed_qp", **compare_seed(args.rounds),
                           "load_average_before_after": [round(v, 2)

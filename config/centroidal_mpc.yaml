@@ -29,6 +29,12 @@ centroidal_mpc:
     semi_implicit: false
     # swing sole height feedback K in v_z + K (z - z_ref) = v_z_ref (0 = the spec's v_z = v_z_ref) [1/s]
     swing_z_gain: 20.0
+    # swing sole tilt feedback K_t in ω_x,y = K_t (n × e_z)_x,y, n the sole normal (0 = the spec's ω_x = ω_y = 0, which keeps the lift-off tilt to touchdown) [1/s]
+    swing_tilt_gain: 10.0
+    # largest height correction K (z - z_ref) node 0 asks of a swing sole (its measured height; more made the QP infeasible within the joint speed limits) [m/s]
+    node0_height_correction: 0.05
+    # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]
+    node0_tilt_correction: 2.0
     # weight of the linear momentum to m times the command [(kg m/s)^-2]
     w_linear_momentum: 10.0
     # weight of the angular momentum about the CoM to (0, 0, I_zz wz) [(kg m^2/s)^-2]

@@ -1,0 +1,52 @@
+"""The swing sole lands flat: its tilt at touchdown in an in-process walk (MuJoCo truth).
+
+The tilt is the angle between the sole's normal and the world's z axis, read from the
+simulator's sole site at the last control tick before the sole carries load (at most one
+control period before contact); touchdown is the true normal force rising above 2 N.
+"""
+
+import numpy as np
+import pytest
+
+from nao_locomotion.loop import LoopParams
+from nao_locomotion.loop.scenarios import SCENARIOS
+from nao_locomotion.loop.stack_loop import StackLoop
+from nao_locomotion.model import SOLE_FRAMES
+
+CONTACT_FORCE = 2.0  #: N of true normal force that make a sole loaded
+DURATION = 4.0  #: s of walking at 0.3 m/s (about 16 touchdowns)
+#: Measured on this walk (seed 0): 4.7° median, 6.9° max; the tilt left at touchdown is
+#: the low level's tracking in the last control period, not the plan (flat, see
+#: test_swing_feedback); 20 s walks at 0.3 m/s reach 11° (docs/mpc.md).
+MAX_TILT_DEG, MEDIAN_TILT_DEG = 10.0, 6.0
+
+
+def touchdown_tilts(loop: StackLoop, scenario) -> tuple[list[float], bool]:
+    """(tilt (deg) of each sole at the last tick before each touchdown, fell)."""
+    sites = [loop.sim.mj.site_id[s] for s in SOLE_FRAMES]
+    tilts, airborne, last = [], np.zeros(2, bool), np.zeros(2)
+    for _ in range(round((scenario.duration + scenario.offset) / loop.params.control_period)):
+        record = loop.tick(scenario.request)
+        zz = np.array([loop.sim.data.site_xmat[i][8] for i in sites])
+        tilt = np.degrees(np.arccos(np.clip(zz, -1.0, 1.0)))
+        loaded = record.true_sole_force_z > CONTACT_FORCE
+        tilts += [float(last[f]) for f in np.flatnonzero(airborne & loaded)]
+        airborne, last = ~loaded, tilt
+        if record.fallen:
+            return tilts, True
+    return tilts, False
+
+
+@pytest.fixture(scope="module")
+def walk():
+    scenario = SCENARIOS["walk_fwd_0.3"].with_seed(0).shortened(DURATION)
+    loop = StackLoop(scenario.loop_params(LoopParams()))
+    return touchdown_tilts(loop, scenario)
+
+
+def test_swing_soles_land_flat(walk):
+    tilts, fell = walk
+    assert not fell
+    assert len(tilts) >= 10
+    assert max(tilts) < MAX_TILT_DEG
+    assert np.median(tilts) < MEDIAN_TILT_DEG
