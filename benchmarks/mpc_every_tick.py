@@ -26,6 +26,7 @@ from nao_locomotion.loop import LoopParams
 from nao_locomotion.loop.scenarios import SCENARIOS, evaluate
 from nao_locomotion.loop.stack_loop import StackLoop
 from nao_locomotion.model import SOLE_FRAMES
+from nao_locomotion.sim.profiles import PROFILES, sim_profile
 
 
 def _value(text: str):
@@ -86,6 +87,8 @@ def main(argv=None) -> int:
     parser.add_argument("names", nargs="+", help="scenario names or glob patterns")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--set", nargs="+", default=[], metavar="mpc.NAME=VALUE")
+    parser.add_argument("--profile", choices=PROFILES, default="ideal",
+                        help="simulator profile (default ideal, as run_scenarios.py)")
     parser.add_argument("--duration", type=float, help="cut every scenario to this (s)")
     parser.add_argument("--contact-force", type=float, default=2.0,
                         help="true normal force (N) above which a sole is in contact")
@@ -97,8 +100,10 @@ def main(argv=None) -> int:
         if group != "mpc" or not name:
             parser.error(f"bad --set {item!r}: only mpc.<MpcConfig field>=value")
         mpc[name] = _value(text)
-    base = LoopParams()
+    base = LoopParams(sim=sim_profile(args.profile))
     params = replace(base, mpc=replace(base.mpc, **mpc))
+    if not base.sim.imu.measures_yaw:  # as run_scenarios.py: yaw integrated from the gyro
+        params = replace(params, estimator=replace(params.estimator, yaw_source="gyro"))
     names = [n for p in args.names for n in SCENARIOS if fnmatch.fnmatch(n, p)]
     totals = {"ticks": 0, "failures": 0, "falls": 0, "slack_ticks": 0, "causes": {}}
     tilts_before, tilts_after, solve, slack = [], [], [], []
@@ -112,7 +117,8 @@ def main(argv=None) -> int:
             ok = np.array([r.mpc_ok for r in records])
             times = np.array([r.solve_time for r in records])
             slacks = np.array([r.mpc_slack for r in records])[ok]
-            row = {"set": " ".join(args.set), **{k: _jsonable(v) for k, v in figures.items()},
+            row = {"profile": args.profile, "set": " ".join(args.set),
+                   **{k: _jsonable(v) for k, v in figures.items()},
                    "touchdowns": len(before), "tilt_before_contact_deg": _stats(before),
                    "tilt_at_contact_deg": _stats(after),
                    "solve_ms_median_p95": _stats(1e3 * times)[:2],

@@ -28,6 +28,12 @@ def sole_height(mpc, q, frame):
     return float(mpc.data.oMf[mpc.model.getFrameId(frame)].translation[2])
 
 
+def sole_normal(mpc, q, frame):
+    """(3,) z axis (world) of a sole frame at a reduced configuration, by pinocchio."""
+    pin.framesForwardKinematics(mpc.model, mpc.data, q)
+    return mpc.data.oMf[mpc.model.getFrameId(frame)].rotation[:, 2].copy()
+
+
 def sole_twists(mpc, result):
     """(N, 2, 6) sole velocities [linear; angular] (world axes) of the plan."""
     import casadi as ca
@@ -71,7 +77,11 @@ def test_stepping_keeps_stance_still_lifts_swing_and_respects_friction(mpc):
     stance = twists[contact > 0.5]
     assert np.abs(stance).max() < 1e-6
     swing = twists[:, 0][contact[:, 0] < 0.5]
-    np.testing.assert_allclose(swing[:, 3:5], 0.0, atol=1e-6)
+    # Flat-foot rows: ω_xy = K_t n × e_z of the sole normal n (pinocchio), ≈ 0 here (flat).
+    normals = np.array([sole_normal(mpc, qk, SOLE_FRAMES[0]) for qk in result.q[:N]])
+    tilt_rate = mpc.config.swing_tilt_gain * np.c_[normals[:, 1], -normals[:, 0]]
+    np.testing.assert_allclose(swing[:, 3:5], tilt_rate[contact[:, 0] < 0.5], atol=1e-6)
+    assert np.abs(swing[:, 3:5]).max() < 1e-3
     # v_z follows the Bezier reference up to the height feedback (< 1 mm off the profile).
     gain = mpc.config.swing_z_gain
     z = np.array([sole_height(mpc, qk, SOLE_FRAMES[0]) for qk in result.q])
