@@ -6,6 +6,7 @@ import sys
 import time
 
 from nao_bringup.process_group import ProcessGroup, ProcessSpec
+from nao_bringup.respawn_policy import RespawnParams
 
 # A child that prints, then waits for SIGINT and reports it before exiting 0.
 WAITER = """
@@ -64,3 +65,32 @@ def test_a_process_ignoring_sigint_is_escalated():
     codes = group.stop()
     assert codes["stubborn"] == -signal.SIGTERM
     assert "still running after SIGINT" in out.getvalue()
+
+
+def test_a_respawned_process_is_restarted_after_its_back_off_and_the_others_end_the_run():
+    # "crash" dies at once every time: restarts 0.2 s, then 0.4 s after each death.
+    out = io.StringIO()
+    marker = [sys.executable, "-c", "print('life', flush=True); raise SystemExit(3)"]
+    group = ProcessGroup([ProcessSpec("waiter", [sys.executable, "-c", WAITER]),
+                          ProcessSpec("crash", marker),
+                          ProcessSpec("fatal", [sys.executable, "-c", "import time\n"
+                                               "time.sleep(4.0)"])],
+                         out=out, respawn={"crash": RespawnParams(0.2, 0.4, 10.0),
+                                           "waiter": RespawnParams()})
+    group.start()
+    started = time.monotonic()
+    dead = None
+    while dead is None and time.monotonic() - started < 20.0:
+        dead = group.supervise()
+        time.sleep(0.01)
+    elapsed = time.monotonic() - started
+    codes = group.stop()
+    text = out.getvalue()
+    assert dead is not None and dead.spec.name == "fatal"
+    # In 4 s: deaths at ~0, 0.2, 0.6, 1.0, ... plus each start-up (0.05-0.5 s): 3 to 11.
+    assert 3 <= group.respawns["crash"] <= 11, text
+    assert text.count("[crash] life") in (group.respawns["crash"], group.respawns["crash"] + 1)
+    assert "crash exited with status 3; respawning in 0.2 s" in text
+    assert "crash exited with status 3; respawning in 0.4 s" in text
+    assert group.respawns["waiter"] == 0 and codes["waiter"] == 0
+    assert 3.9 <= elapsed <= 12.0

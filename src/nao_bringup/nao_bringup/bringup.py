@@ -1,10 +1,14 @@
 """``bringup``: start the NAO stack's nodes as separate processes and supervise them.
 
 Each node runs as its own process with its YAML from ``config/``; its output is
-prefixed with its name. Everything stops on Ctrl-C, after ``--duration`` seconds of
-sim time, or as soon as one node exits. The run is recorded to ``runs/<UTC stamp>/``
-unless ``--no-record``. ``--profile NAME`` publishes a scripted ``/cmd_vel``; ``--demo``
-is ``--profile demo`` plus a report of the recorded run.
+prefixed with its name. A node that dies is restarted after a back-off (0.5 s, doubling
+after each death within 10 s of its start, at most 8 s); the simulator's death ends the
+run, and with ``--no-respawn`` any node's does. Everything stops on Ctrl-C, after
+``--duration`` seconds of sim time, or then. The run is recorded to ``runs/<UTC stamp>/``
+unless ``--no-record``; a respawned recorder records to ``<bag>_1``, ``<bag>_2``, ... and
+the bag of a killed one is repaired (``recorder --repair``) when the run ends.
+``--profile NAME`` publishes a scripted ``/cmd_vel``; ``--demo`` is ``--profile demo``
+plus a report of the recorded run.
 
 The bringup process itself is a small rclpy node on sim time: it watches ``/clock``
 and ``/sim/fallen`` and publishes the scripted command.
@@ -16,6 +20,7 @@ import argparse
 import datetime
 import os
 import pathlib
+import subprocess
 import sys
 import time
 
@@ -30,7 +35,10 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool
 
 from nao_bringup.process_group import ProcessGroup, ProcessSpec
+from nao_bringup.respawn_policy import RespawnParams
 from nao_bringup.stack_layout import (
+    ENDS_THE_RUN,
+    RESPAWN_DELAY,
     NodeLaunch,
     Pacing,
     imu_measures_yaw,
@@ -77,6 +85,30 @@ def process_spec(node: NodeLaunch, configs: pathlib.Path,
     args += ros_args(node.overrides)
     return ProcessSpec(node.executable, [executable_path(node.package, node.executable),
                                          *args, *(extra or [])])
+
+
+def recorder_spec(bag_dir: pathlib.Path, configs: pathlib.Path) -> ProcessSpec:
+    """The recorder's spec; its n-th restart records to ``<bag_dir>_<n>`` (a bag directory
+    is written once)."""
+    spec = process_spec(recorder_node(str(bag_dir)), configs)
+    spec.respawn_spec = lambda n: process_spec(
+        recorder_node(str(bag_part(bag_dir, n))), configs)
+    return spec
+
+
+def bag_part(bag_dir: pathlib.Path, n: int) -> pathlib.Path:
+    """The bag of the recorder's n-th restart (n = 0: the run's bag)."""
+    return bag_dir if n == 0 else bag_dir.with_name(f"{bag_dir.name}_{n}")
+
+
+def repair_killed_bags(bag_dir: pathlib.Path, parts: int) -> None:
+    """Complete the bags of killed recorders (no metadata.yaml) with ``recorder --repair``."""
+    for n in range(parts):
+        part = bag_part(bag_dir, n)
+        if part.is_dir() and not (part / "metadata.yaml").exists():
+            print(f"[bringup] repairing {part} (its recorder was killed)", flush=True)
+            subprocess.run([executable_path("nao_recording", "recorder"), "--repair",
+                            str(part)], check=False)
 
 
 class Supervisor(Node):
@@ -170,6 +202,8 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                         help="start the Foxglove WebSocket bridge (ws://127.0.0.1:8765)")
     parser.add_argument("--foxglove-port", type=int, default=None, metavar="PORT",
                         help="the bridge's port (default: config/foxglove_bridge.yaml)")
+    parser.add_argument("--no-respawn", action="store_true",
+                        help="stop everything when any node exits (default: restart it)")
     parser.add_argument("--config-dir", type=pathlib.Path, default=None)
     return parser.parse_args(argv)
 
@@ -191,8 +225,11 @@ def main(argv: list[str] | None = None) -> int:
         stamp = datetime.datetime.now(datetime.UTC).strftime("%Y%m%dT%H%M%SZ")
         bag_dir = args.record or pathlib.Path(os.getcwd()) / "runs" / stamp
         bag_dir.parent.mkdir(parents=True, exist_ok=True)
-        specs.insert(0, process_spec(recorder_node(str(bag_dir)), configs))
-    group = ProcessGroup(specs)
+        specs.insert(0, recorder_spec(bag_dir, configs))
+    respawned = [] if args.no_respawn else [s.name for s in specs
+                                            if s.name not in ENDS_THE_RUN]
+    group = ProcessGroup(specs, respawn={name: RespawnParams(initial_delay=RESPAWN_DELAY)
+                                         for name in respawned})
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     supervisor = Supervisor(PROFILES[profile_name] if profile_name else None)
     executor = make_executor()
@@ -216,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
         while not stop.future.done():
             if spin_for(0.1):
                 break
-            dead = group.first_exited()
+            dead = group.supervise()
             if dead is not None:
                 status = 0 if dead.returncode == 0 else 1
                 supervisor.get_logger().error(
@@ -230,6 +267,8 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         stop.restore()
         codes = group.stop(STOP_ORDER)
+        if bag_dir is not None:
+            repair_killed_bags(bag_dir, group.respawns.get("recorder", 0) + 1)
         fell = supervisor.fallen
         executor.shutdown()
         supervisor.destroy_node()

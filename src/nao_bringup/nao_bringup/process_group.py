@@ -1,4 +1,5 @@
-"""A group of node processes started together, logged with prefixes, stopped together."""
+"""A group of node processes started together, logged with prefixes, stopped together;
+the ones given a back-off are restarted when they die (see :mod:`respawn_policy`)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,10 @@ import subprocess
 import sys
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
+
+from nao_bringup.respawn_policy import RespawnBackoff, RespawnParams
 
 
 @dataclass
@@ -19,6 +23,8 @@ class ProcessSpec:
     name: str
     command: list[str]
     env: dict[str, str] = field(default_factory=dict)
+    #: the spec of its n-th restart (n = 1, 2, ...), when it differs (a new bag directory)
+    respawn_spec: Callable[[int], ProcessSpec] | None = None
 
 
 class ManagedProcess:
@@ -62,13 +68,19 @@ class ProcessGroup:
 
     Stopping sends SIGINT (nodes finalise, the recorder closes its bag), then SIGTERM
     and finally SIGKILL to whatever is still running after ``grace`` seconds each.
+    ``respawn`` names the processes restarted when they die, with their back-off; the
+    others' death is for :meth:`supervise` to report.
     """
 
-    def __init__(self, specs: list[ProcessSpec], grace: float = 10.0, out=None):
+    def __init__(self, specs: list[ProcessSpec], grace: float = 10.0, out=None,
+                 respawn: dict[str, RespawnParams] | None = None):
         self._specs = specs
         self._grace = grace
         self._out = out or sys.stdout
         self.processes: list[ManagedProcess] = []
+        self._backoff = {name: RespawnBackoff(p) for name, p in (respawn or {}).items()}
+        #: restarts per name so far
+        self.respawns: dict[str, int] = {name: 0 for name in self._backoff}
 
     def start(self, names: list[str] | None = None) -> None:
         """Start the specs named (all not yet started when None), in spec order."""
@@ -76,8 +88,37 @@ class ProcessGroup:
         for spec in self._specs:
             if spec.name in started or (names is not None and spec.name not in names):
                 continue
-            self._log(f"starting {spec.name}: {' '.join(spec.command)}")
-            self.processes.append(ManagedProcess(spec, self._out))
+            self.processes.append(self._launch(spec))
+
+    def _launch(self, spec: ProcessSpec) -> ManagedProcess:
+        self._log(f"starting {spec.name}: {' '.join(spec.command)}")
+        process = ManagedProcess(spec, self._out)
+        if spec.name in self._backoff:
+            self._backoff[spec.name].started(time.monotonic())
+        return process
+
+    def supervise(self, now: float | None = None) -> ManagedProcess | None:
+        """Restart the dead processes that have a back-off once their delay is over (each
+        death and restart logged); the first dead process without one, if any.
+        ``now``: monotonic wall time (s)."""
+        now = time.monotonic() if now is None else now
+        for index, p in enumerate(self.processes):
+            backoff = self._backoff.get(p.spec.name)
+            if p.returncode is None:
+                continue
+            if backoff is None:
+                return p
+            if backoff.restart_at is None:
+                restart = backoff.died(now)
+                self._log(f"{p.spec.name} exited with status {p.returncode}; respawning "
+                          f"in {restart - now:.1f} s")
+            elif backoff.due(now):
+                n = self.respawns[p.spec.name] = self.respawns[p.spec.name] + 1
+                base = next(s for s in self._specs if s.name == p.spec.name)
+                spec = base.respawn_spec(n) if base.respawn_spec else base
+                self._log(f"respawning {p.spec.name} (respawn {n})")
+                self.processes[index] = self._launch(spec)
+        return None
 
     def first_exited(self) -> ManagedProcess | None:
         """The first process that has exited, if any."""

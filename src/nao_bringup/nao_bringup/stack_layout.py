@@ -16,7 +16,10 @@ control period and MPC horizon they share) and, on top, the overrides of the pac
 
 All but the simulator run on sim time. Whatever the pacing, the estimator integrates yaw
 from the gyro when the simulator's IMU gives none (its ``nao`` profile, as NAO's IMU):
-:func:`imu_measures_yaw` reads that from the simulator's YAML.
+:func:`imu_measures_yaw` reads that from the simulator's YAML. Every node but the
+simulator is respawned when it dies (``bringup``'s back-off starts at ``RESPAWN_DELAY``,
+launch's ``respawn_delay`` is that delay); the simulator is the robot, and its death
+ends the run.
 """
 
 from __future__ import annotations
@@ -40,6 +43,10 @@ STACK = (
 #: sections by first appearance, and the ``/**`` section (this file and every ``-p``
 #: override) must rank after the node's, or the node's YAML would override the ``-p``.
 TIMING_CONFIG = "stack_timing.yaml"
+#: Nodes whose death ends the run rather than being respawned.
+ENDS_THE_RUN = ("mujoco_sim",)
+#: First delay between a node's death and its restart (s, wall clock).
+RESPAWN_DELAY = 0.5
 #: Sensor history of the estimator where the simulator may wait and send bursts [messages].
 BURST_SENSOR_QUEUE = 500
 
@@ -67,6 +74,11 @@ class NodeLaunch:
     executable: str
     overrides: dict[str, Any] = field(default_factory=dict)
     shares_timing: bool = True
+
+    @property
+    def respawn(self) -> bool:
+        """Whether a supervisor restarts it when it dies."""
+        return self.executable not in ENDS_THE_RUN
 
     @property
     def config_name(self) -> str:
