@@ -24,7 +24,10 @@ mujoco_sim:
     servo_kp: 20.0  # position-servo (and hold) stiffness per N·m of motor limit [1/rad]
     servo_kd: 0.25  # position-servo damping per N·m of motor limit [s/rad]
     position_feedforward: true  # position mode: offset the target by tau_ff / Kp
-    command_timeout: 0.2  # watchdog: sim time without a valid plan before holding the last posture [s]
+    command_timeout: 0.2  # watchdog: sim time without a valid plan before the onboard fallback takes over [s]
+    fallback: "stand"  # onboard fallback when the watchdog trips: stand (servo to the standing pose), crouch (to a lower one) or hold (freeze the measured posture)
+    fallback_settle_time: 0.4  # time the fallback takes from the measured posture to its safe one [s]
+    fallback_crouch_knee: 0.2  # crouch fallback: knee bend added to the standing pose [rad]
     max_sole_force: 150.0  # commanded sole forces beyond this are scaled down [N]
     transport_delay: 0.0  # time from the low level's command to the motor boards applying it (a whole number of physics steps) [s]
     dcm_period: 0.01  # stiffness mode: period at which the position targets are refreshed (NAO's DCM cycle) [s]

@@ -1,11 +1,13 @@
 """Low level: the torque law, hold, watchdog and refused commands."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from nao_locomotion.model import MOTOR_JOINTS, load_robot_model
 from nao_locomotion.sim.commands import CommandError
 from nao_locomotion.sim.low_level import LowLevelController, LowLevelParams, MotorState
+from nao_locomotion.sim.onboard_fallback import crouched
 
 N = len(MOTOR_JOINTS)
 LEVEL = np.array([0.0, 0.0, 0.0, 1.0])
@@ -55,8 +57,8 @@ def test_position_mode_offsets_the_target_by_feedforward_over_kp(robot):
     assert tau == pytest.approx(np.clip(ff, -ctl.effort, ctl.effort), abs=1e-9)
 
 
-def test_watchdog_holds_the_last_posture_and_reports_once(robot):
-    ctl = controller(robot, command_timeout=0.2)
+def test_watchdog_trips_the_fallback_once_and_a_plan_ends_it(robot):
+    ctl = controller(robot, command_timeout=0.2, fallback="hold")
     q = ctl.nominal.copy()
     q[MOTOR_JOINTS.index("HeadYaw")] = 0.4
     give_plan(ctl, 0.0, q)
@@ -67,9 +69,54 @@ def test_watchdog_holds_the_last_posture_and_reports_once(robot):
         ctl.step(state, t)
     assert ctl.holding
     assert len(ctl.events) == 1 and "watchdog" in ctl.events[0]
-    assert ctl.hold_q[MOTOR_JOINTS.index("HeadYaw")] == pytest.approx(0.4)
+    assert ctl.fallback.step(state.q, 0.5)[MOTOR_JOINTS.index("HeadYaw")] == pytest.approx(0.4)
     give_plan(ctl, 0.5, q, t_now=0.5)
-    assert not ctl.holding and "leaving hold" in ctl.events[-1]
+    assert not ctl.holding and "leaving the onboard fallback" in ctl.events[-1]
+
+
+def test_stand_fallback_servos_from_the_measured_posture_to_standing(robot):
+    # Tripped mid-swing (left knee bent 0.5 rad more than standing): the targets start at
+    # the measured posture, reach the standing pose after the settle time with no jump,
+    # and the torque there is the servo law toward standing plus the static feed-forward.
+    ctl = controller(robot, command_timeout=0.2, fallback_settle_time=0.4, servo_kd=0.0)
+    give_plan(ctl, 0.0, ctl.nominal)
+    swing = ctl.nominal.copy()
+    swing[MOTOR_JOINTS.index("LKneePitch")] += 0.5
+    state = MotorState(q=swing, v=np.zeros(N), base_quat_xyzw=LEVEL)
+    ctl.step(state, 0.25)  # trips at 0.25 s
+    targets = [ctl.fallback.step(swing, t) for t in np.arange(0.25, 0.70, 0.01)]
+    knee = np.array([q[MOTOR_JOINTS.index("LKneePitch")] for q in targets])
+    assert knee[0] == pytest.approx(swing[MOTOR_JOINTS.index("LKneePitch")])
+    assert knee[-1] == pytest.approx(ctl.nominal[MOTOR_JOINTS.index("LKneePitch")])
+    # smoothstep: its steepest step is 1.5 x the mean speed (0.5 rad / 0.4 s) x 10 ms
+    assert np.all(np.diff(knee) <= 1e-12)
+    assert np.max(np.abs(np.diff(knee))) <= 1.5 * 0.5 / 0.4 * 0.01 + 1e-9
+    assert not ctl.fallback.settled(0.64) and ctl.fallback.settled(0.65)
+    tau = ctl.step(state, 0.7)
+    assert any("stand posture reached" in e for e in ctl.events)
+    ff = ctl.ff.torques(ctl.nominal, np.zeros(N), np.zeros(N), LEVEL,
+                        ctl.ff.static_wrenches(ctl.nominal, LEVEL))
+    expected = ctl.effort * 20.0 * (ctl.nominal - swing) + ff
+    assert tau == pytest.approx(np.clip(expected, -ctl.effort, ctl.effort), abs=1e-9)
+
+
+def test_crouch_lowers_the_torso_with_the_soles_level(robot):
+    # Pinocchio forward kinematics of the crouched pose: the torso is lower over the
+    # soles, which stay parallel to the torso.
+    ctl = controller(robot)
+    model, data = robot.model, robot.model.createData()
+
+    def sole_in_torso(q_motor):
+        q = robot.nominal_configuration()
+        for name, value in zip(MOTOR_JOINTS, q_motor, strict=True):
+            q[robot.q_index[name]] = value
+        q[robot.q_index["RHipYawPitch"]] = q[robot.q_index["LHipYawPitch"]]
+        pin.framesForwardKinematics(model, data, q)
+        return data.oMf[robot.frame_id("torso")].actInv(data.oMf[robot.frame_id("l_sole")])
+
+    stand, crouch = sole_in_torso(ctl.nominal), sole_in_torso(crouched(ctl.nominal, 0.3))
+    assert stand.translation[2] - crouch.translation[2] < -0.01  # sole 1 cm+ closer
+    assert np.allclose(crouch.rotation, stand.rotation, atol=1e-9)
 
 
 def test_refused_commands_leave_the_controller_unchanged(robot):

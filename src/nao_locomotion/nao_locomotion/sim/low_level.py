@@ -34,11 +34,12 @@ the time it expects it to take effect, see ``loop.latency_compensation``) waits 
 its stamp while the current one keeps running; one stamped at or before its arrival
 takes effect at once (lockstep).
 
-Hold: before any plan, and when the watchdog trips (no valid plan for
-``command_timeout`` s of sim time), the servos hold a posture (the nominal standing
-pose, resp. the plan's posture at the moment it went stale) with the static
-gravity-compensating feed-forward. Gains are per unit of each motor's torque limit
-(``Kp_j = kp * effort_j``), so one number suits big leg and small arm motors. Every
+Hold: before any plan the servos hold the nominal standing pose; when the watchdog trips
+(no valid plan for ``command_timeout`` s of sim time) the onboard fallback
+(:mod:`onboard_fallback`) takes them from the measured posture to a standing one over
+``fallback_settle_time``; both with the static gravity-compensating feed-forward. Gains
+are per unit of each motor's torque limit (``Kp_j = kp * effort_j``), so one number suits
+big leg and small arm motors. Every
 torque is clipped to ``torque_limit`` (the URDF effort limit unless the simulator's
 motor model sets its stall torques; that model then limits by speed and heat).
 """
@@ -60,6 +61,7 @@ from nao_locomotion.sim.commands import (
     sole_wrench_command,
 )
 from nao_locomotion.sim.feedforward import WholeBodyFeedforward
+from nao_locomotion.sim.onboard_fallback import FALLBACK_MODES, OnboardFallback
 
 MODES = ("torque", "position", "stiffness")
 STIFFNESS_OFFSETS = ("none", "static", "planned")
@@ -85,7 +87,14 @@ class LowLevelParams:
     position_feedforward: bool = param(True, "", "position mode: offset the target by "
                                        "tau_ff / Kp")
     command_timeout: float = param(0.2, "s", "watchdog: sim time without a valid plan "
-                                   "before holding the last posture", 0.005, 60.0)
+                                   "before the onboard fallback takes over", 0.005, 60.0)
+    fallback: str = param("stand", "", "onboard fallback when the watchdog trips: stand "
+                          "(servo to the standing pose), crouch (to a lower one) or hold "
+                          "(freeze the measured posture)", choices=FALLBACK_MODES)
+    fallback_settle_time: float = param(0.4, "s", "time the fallback takes from the "
+                                        "measured posture to its safe one", 0.01, 10.0)
+    fallback_crouch_knee: float = param(0.2, "rad", "crouch fallback: knee bend added to "
+                                        "the standing pose", 0.0, 1.0)
     max_sole_force: float = param(150.0, "N", "commanded sole forces beyond this are "
                                   "scaled down", 1.0, 1000.0)
     transport_delay: float = param(0.0, "s", "time from the low level's command to the "
@@ -139,6 +148,9 @@ class LowLevelController:
         self._delay_steps = round(self.params.transport_delay / dt)
         self._dcm_steps = max(1, round(self.params.dcm_period / dt))
         self._queue = np.zeros((self._delay_steps + 1, 5, len(MOTOR_JOINTS)))
+        p = self.params
+        self.fallback = OnboardFallback(self.nominal, p.fallback, p.fallback_settle_time,
+                                        p.fallback_crouch_knee)
         self.reset()
 
     def reset(self) -> None:
@@ -152,6 +164,8 @@ class LowLevelController:
         self.pending_wrenches: dict[str, list[SoleWrenchCommand]] = {s: [] for s in SOLE_FRAMES}
         self.hold_q = self.nominal.copy()
         self.watchdog_tripped = False
+        self.fallback.reset()
+        self._settled_reported = False
         self._steps = 0
         self._head = 0
         self._ff_held: tuple[bool, float, np.ndarray] | None = None  # (holding, t, tau)
@@ -171,8 +185,10 @@ class LowLevelController:
         self.pending_plans.clear()
         self.plan = plan
         if self.watchdog_tripped:
-            self.events.append("valid plan again: leaving hold")
+            self.events.append(f"valid plan again at t = {t_now:.3f} s: leaving the "
+                               "onboard fallback")
             self.watchdog_tripped = False
+            self.fallback.reset()
         return plan.warnings
 
     def accept_wrench(self, sole: str, frame_id: str, stamp: float, wrench,
@@ -201,15 +217,24 @@ class LowLevelController:
     def holding(self) -> bool:
         return self.plan is None or self.watchdog_tripped
 
-    def _check_watchdog(self, t: float) -> None:
-        if self.plan is None or self.watchdog_tripped:
+    def _check_watchdog(self, q: np.ndarray, t: float) -> None:
+        """Trip the fallback from the measured posture ``q`` when the plan went stale."""
+        if self.plan is None:
+            return
+        if self.watchdog_tripped:
+            if not self._settled_reported and self.fallback.settled(t):
+                self._settled_reported = True
+                self.events.append(f"fallback: {self.params.fallback} posture reached at "
+                                   f"t = {t:.3f} s")
             return
         if t - self.plan_received > self.params.command_timeout:
-            self.hold_q = self.plan.evaluate(t).q
+            self.fallback.trip(q, t)
             self.watchdog_tripped = True
+            self._settled_reported = False
             self.events.append(
                 f"watchdog: no valid plan for {t - self.plan_received:.3f} s "
-                f"(> {self.params.command_timeout} s): holding the last posture")
+                f"(> {self.params.command_timeout} s) at t = {t:.3f} s: onboard fallback "
+                f"'{self.params.fallback}' over {self.params.fallback_settle_time} s")
 
     def _fresh_wrenches(self, t: float) -> dict[str, np.ndarray] | None:
         timeout = self.params.command_timeout
@@ -249,10 +274,10 @@ class LowLevelController:
         """(kp, kd, q target, v target, feed-forward): gains per N·m of limit (1/rad,
         s/rad), targets (rad, rad/s) and torque (N·m), each a number or (25,)."""
         self._promote(t)
-        self._check_watchdog(t)
+        self._check_watchdog(state.q, t)
         p = self.params
         if self.holding:
-            q_ref = self.hold_q
+            q_ref = self.fallback.step(state.q, t) if self.watchdog_tripped else self.hold_q
             tau_ff = self._held_feedforward(t, True, lambda: self._static_feedforward(
                 q_ref, state.base_quat_xyzw))
             return self._servo(q_ref + tau_ff / (p.servo_kp * self.effort))
