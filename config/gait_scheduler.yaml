@@ -17,8 +17,8 @@ gait_scheduler:
     max_linear_deceleration: 0.5
     # acceleration limit of wz (speeding up and slowing down) [rad/s^2]
     max_yaw_acceleration: 0.5
-    # a request older than this is replaced by zero (0 disables: teleops publish only on key presses) [s]
-    command_timeout: 0.0
+    # a request older than this is replaced by zero (the publisher died or went quiet; 0 disables). 1 s outlasts a keyboard's auto-repeat delay (X.Org: 660 ms), so a key held in teleop_twist_keyboard, which publishes only on key presses, drives without a stutter [s]
+    command_timeout: 1.0
     # single-support (swing) duration of a step [s]
     swing_duration: 0.3
     # double support between two swings [s]

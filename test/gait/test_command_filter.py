@@ -10,7 +10,8 @@ from nao_locomotion.gait import CommandFilterParams, VelocityCommandFilter
 
 @pytest.fixture
 def params():
-    return CommandFilterParams()
+    # Timeout off: one request holds for the whole ramp these tests look at.
+    return CommandFilterParams(command_timeout=0.0)
 
 
 def run(filt, t0, t1, dt=0.02):
@@ -80,3 +81,47 @@ def test_clock_reset_restarts_from_rest(params):
     run(filt, 0.0, 2.0)
     out = filt.step(0.1)
     assert out.command.vx == 0.0 and out.target.vx == 0.0
+
+
+def test_stop_ramps_to_zero_ignores_requests_and_resume_waits_for_a_new_one():
+    params = CommandFilterParams()
+    filt = VelocityCommandFilter(params)
+    t = 0.0
+    while t < 2.0:  # a teleop repeating 0.2 m/s at 10 Hz
+        if round(t / 0.02) % 5 == 0:
+            filt.request(0.2, 0.0, 0.3, t)
+        filt.step(t)
+        t = round(t + 0.02, 6)
+    assert filt.step(t).command.vx == pytest.approx(0.2)
+    filt.stop()
+    stops = []
+    while t < 3.0:
+        verdict = filt.request(0.2, 0.0, 0.3, t)
+        assert not verdict.accepted and "stopped" in verdict.reason
+        stops.append(filt.step(t).command)
+        t = round(t + 0.02, 6)
+    vx = np.array([c.vx for c in stops])
+    # Down at the deceleration limit: 0.2 m/s at 0.5 m/s^2 is 0.4 s (20 ticks).
+    assert np.max(-np.diff(vx)) == pytest.approx(params.max_linear_deceleration * 0.02)
+    assert vx[19] > 1e-3 and vx[20] == pytest.approx(0.0, abs=1e-12)
+    assert stops[-1].vx == 0.0 and stops[-1].wz == 0.0
+    filt.reset()  # a clock reset is no resume
+    assert not filt.request(0.2, 0.0, 0.0, t).accepted
+    filt.resume()
+    assert filt.step(t + 0.5).target.vx == 0.0  # the ignored requests stay ignored
+    assert filt.request(0.1, 0.0, 0.0, t + 0.5).accepted
+    assert filt.step(t + 0.6).target.vx == pytest.approx(0.1)
+
+
+def test_default_timeout_outlasts_a_keyboard_repeat_delay_and_stops_a_dead_publisher():
+    # teleop_twist_keyboard: a key press, the X.Org auto-repeat delay (660 ms), then 25 Hz
+    # while held; released at 3 s, its publisher then quiet (or dead).
+    filt = VelocityCommandFilter(CommandFilterParams())
+    presses = [0.0, *np.arange(0.66, 3.0, 0.04)]
+    targets = {}
+    for t in np.arange(0.0, 5.0, 0.02):
+        while presses and presses[0] <= t + 1e-9:
+            filt.request(0.1, 0.0, 0.0, presses.pop(0))
+        targets[round(t, 2)] = filt.step(t).target.vx
+    assert all(v == pytest.approx(0.1) for t, v in targets.items() if t < 3.9)
+    assert all(v == 0.0 for t, v in targets.items() if t > 4.0)

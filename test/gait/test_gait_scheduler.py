@@ -194,8 +194,8 @@ def test_step_in_place_walks_at_zero_command():
 def test_filter_and_scheduler_together_clamp_and_ramp():
     filt = VelocityCommandFilter()
     sched = make()
-    filt.request(0.5, 0.0, 1.0, 0.0)   # teleop_twist_keyboard's defaults
     for t in np.arange(0.0, 2.0, DT):
+        filt.request(0.5, 0.0, 1.0, float(t))   # teleop_twist_keyboard's defaults, held
         out = filt.step(float(t))
         sched.step(GaitObservation(out), float(t))
     limits = CommandFilterParams()

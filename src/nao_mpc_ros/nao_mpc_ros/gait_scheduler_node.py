@@ -14,11 +14,17 @@ tick of t_k uses the contact measured at t_k):
 * ``/gait/cmd_vel_filtered`` (geometry_msgs/TwistStamped, frame "torso"): the clamped,
   acceleration-limited command the schedule was made for (the MPC should track it).
 
-Service ``~/reset`` (std_srvs/Trigger): back to standing with a zero command (as after
-the clock going back).
+Services (std_srvs/Trigger):
+
+* ``/stop``: a standing stop, whatever publishes ``/cmd_vel``: the command ramps to zero
+  at the deceleration limits, the gait finishes its step (and its closing steps) and
+  stands; ``/cmd_vel`` is ignored until ``/resume``;
+* ``/resume``: ``/cmd_vel`` is followed again, from its next message;
+* ``~/reset``: back to standing with a zero command (as after the clock going back).
 
 Non-finite ``/cmd_vel`` is refused (the previous command stays), out-of-limit values are
-clamped; both with a rate-limited warning.
+clamped; both with a rate-limited warning. A request older than ``command_timeout``
+(1 s) is replaced by zero: the robot stops when its teleop dies or goes quiet.
 """
 
 from __future__ import annotations
@@ -86,6 +92,8 @@ class GaitSchedulerNode(Node):
         poll = 0.5 if self.params["use_measured_contact"] else 0.1
         self.create_timer(poll * self.params["control_period"], self._poll)
         self.create_service(Trigger, "~/reset", self._on_reset)
+        self.create_service(Trigger, "/stop", self._on_stop)
+        self.create_service(Trigger, "/resume", self._on_resume)
         self.get_logger().info(
             f"gait: swing {self.params['swing_duration']} s, double support "
             f"{self.params['double_support_duration']} s, horizon "
@@ -103,15 +111,30 @@ class GaitSchedulerNode(Node):
         self.get_logger().info(response.message)
         return response
 
+    def _on_stop(self, _request, response):
+        speed = self.filter.command
+        self.filter.stop()
+        response.success = True
+        response.message = (f"stopping from vx {speed.vx:.2f} m/s, vy {speed.vy:.2f} m/s, "
+                            f"wz {speed.wz:.2f} rad/s: the gait finishes its step and "
+                            "stands; /cmd_vel ignored until /resume")
+        self.get_logger().warning(response.message)
+        return response
+
+    def _on_resume(self, _request, response):
+        response.success = self.filter.stopped
+        self.filter.resume()
+        response.message = ("resumed: /cmd_vel followed from its next message"
+                            if response.success else "not stopped: nothing to resume")
+        self.get_logger().info(response.message)
+        return response
+
     def _now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         verdict = self.filter.request(*twist_tuple(msg), self._now())
-        if not verdict.accepted:
-            self.get_logger().warning(f"/cmd_vel {verdict.reason}; keeping the previous "
-                                      "command", throttle_duration_sec=THROTTLE)
-        elif verdict.clamped:
+        if not verdict.accepted or verdict.clamped:
             self.get_logger().warning(f"/cmd_vel {verdict.reason}",
                                       throttle_duration_sec=THROTTLE)
 

@@ -5,6 +5,16 @@ frame) is refused whole when any component is NaN or infinite, otherwise clamped
 component-wise to the robot's limits. The filtered command then moves toward the
 request at bounded acceleration (separate, usually larger, deceleration limits so a stop
 is quick), which gives the speed ramp the walk needs to start.
+
+A request older than ``command_timeout`` is replaced by zero, so the robot stops when the
+process publishing ``/cmd_vel`` dies or goes quiet. The default, 1 s, is chosen for
+teleop_twist_keyboard, which publishes only on key presses: holding a key repeats it at
+the keyboard's rate after its initial delay (X.Org's default: 660 ms, then 25 Hz, see
+``xset q``), and the timeout must outlast that delay or a held key would stutter.
+``stop()`` brings the robot to a standing stop (the target is zero and requests are
+ignored, the command ramps down at the deceleration limits, the gait finishes its step
+and stands) until ``resume()``; after a resume the target stays zero until the next
+request.
 """
 
 from __future__ import annotations
@@ -32,8 +42,11 @@ class CommandFilterParams:
                                            "when slowing down", 0.01, 10.0)
     max_yaw_acceleration: float = param(0.5, "rad/s^2", "acceleration limit of wz (speeding "
                                         "up and slowing down)", 0.01, 20.0)
-    command_timeout: float = param(0.0, "s", "a request older than this is replaced by zero "
-                                   "(0 disables: teleops publish only on key presses)",
+    command_timeout: float = param(1.0, "s", "a request older than this is replaced by zero "
+                                   "(the publisher died or went quiet; 0 disables). 1 s "
+                                   "outlasts a keyboard's auto-repeat delay (X.Org: 660 ms), "
+                                   "so a key held in teleop_twist_keyboard, which publishes "
+                                   "only on key presses, drives without a stutter",
                                    0.0, 60.0)
 
 
@@ -84,6 +97,8 @@ class VelocityCommandFilter:
 
     def __init__(self, params: CommandFilterParams | None = None):
         self.params = params or CommandFilterParams()
+        #: an operator's stop; it outlasts reset() (a clock reset is no resume)
+        self.stopped = False
         self.reset()
 
     def reset(self) -> None:
@@ -92,12 +107,30 @@ class VelocityCommandFilter:
         self._t_last: float | None = None
         self._t_request: float | None = None
 
+    @property
+    def command(self) -> VelocityCommand:
+        """The filtered command of the last step."""
+        return VelocityCommand(*map(float, self._command))
+
+    def stop(self) -> None:
+        """Ramp to a standing stop and ignore requests until :meth:`resume`."""
+        self.stopped = True
+        self._target = np.zeros(3)
+
+    def resume(self) -> None:
+        """Take requests again; the target stays zero until the next one."""
+        self.stopped = False
+
     def request(self, vx: float, vy: float, wz: float, t: float) -> RequestVerdict:
         """Take a new request at time ``t`` (s); non-finite requests are refused whole."""
         raw = np.array([vx, vy, wz], dtype=float)
         if not np.all(np.isfinite(raw)):
             return RequestVerdict(False, False,
-                                  f"refused non-finite velocity request {raw.tolist()}")
+                                  f"refused non-finite velocity request {raw.tolist()}; "
+                                  "keeping the previous command")
+        if self.stopped:
+            return RequestVerdict(False, False, f"ignored velocity request {raw.tolist()}: "
+                                                "stopped until resumed")
         p = self.params
         low = np.array([-p.max_backward_speed, -p.max_lateral_speed, -p.max_yaw_rate])
         high = np.array([p.max_forward_speed, p.max_lateral_speed, p.max_yaw_rate])
