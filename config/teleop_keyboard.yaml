@@ -6,7 +6,7 @@ teleop_keyboard:
     speed: 0.1
     # turning rate of a full key press [rad/s]
     turn: 0.3
-    # rate the current command is re-published (0: only on key presses) [Hz]
+    # rate the current command is re-published, so the gait scheduler's command timeout (1 s) never stops a command it is still giving (0: only on key presses, as teleop_twist_keyboard) [Hz]
     repeat_rate: 10.0
     # how often the keyboard is read [s]
     poll_period: 0.02

@@ -11,9 +11,12 @@ The keys are teleop_twist_keyboard's, so its users feel at home::
     q / z      all speeds x1.1 / x0.9;  w / x linear only;  e / c turning only
     space, k   stop;   Ctrl-C   quit (publishes a stop first)
 
-Publishes ``/cmd_vel`` on every key press and, with ``repeat_rate`` > 0, repeats the
-current command at that rate. The terminal is put in cbreak mode (no echo, keys
-unbuffered) and restored on exit. Needs a terminal on stdin.
+Publishes ``/cmd_vel`` on every key press and, with ``repeat_rate`` > 0 (10 Hz by
+default), repeats the current command at that rate: the gait scheduler zeroes a command
+older than its ``command_timeout`` (1 s), and a steady repeat keeps a command alive
+however long the operator leaves the keys alone, while its death stops the robot. The
+terminal is put in cbreak mode (no echo, keys unbuffered) and restored on exit. Needs a
+terminal on stdin.
 """
 
 from __future__ import annotations
@@ -42,8 +45,9 @@ class TeleopParams:
     turn: float = param(0.3, "rad/s", "turning rate of a full key press", 0.0, 10.0)
     repeat_rate: float = param(
         10.0, "Hz",
-        "rate the current command is re-published (0: only on key "
-        "presses)",
+        "rate the current command is re-published, so the gait scheduler's command "
+        "timeout (1 s) never stops a command it is still giving (0: only on key presses, "
+        "as teleop_twist_keyboard)",
         0.0, 100.0)
     poll_period: float = param(0.02, "s", "how often the keyboard is read", 0.001, 1.0)
 

@@ -1,0 +1,302 @@
+"""The node-death rows of the fault table: SIGKILL each node of a walking stack in turn.
+
+Runs ``bringup --lockstep`` (recorded) and, from its own rclpy node, drives it at
+``--speed`` m/s on sim time. Once walking, it SIGKILLs each node of ``--nodes`` in turn,
+mid-swing (a sole unloaded), waits for bringup to respawn it and for the walk to go on
+``--walk`` s, and records what happened; the simulator, killed last, must end the run
+with every bag closed. Then it reads every bag part with the independent ``mcap``
+reader. Prints one JSON document (also written to ``OUT/node_deaths.json``):
+
+* per node: the kill's sim time, whether the robot fell, the time to a safe state (sim
+  time from the kill until the torso's horizontal speed is under 0.02 m/s with both
+  soles loaded, when the death stops the walk), the time to resume (wall and sim time
+  from the kill until the respawned node's output is back and the MPC plans again), the
+  distance walked in the ``--walk`` s after it, and the lines the other nodes logged;
+* the bags: per part readable or not, messages, closed (``metadata.yaml``) or repaired,
+  and the largest gap of ``/joint_states`` within and between the parts (sim time).
+
+    python scripts/node_deaths.py --out runs/node_deaths
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist, WrenchStamped
+from mcap.reader import make_reader
+from nav_msgs.msg import Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Bool
+from trajectory_msgs.msg import JointTrajectory
+
+from nao_ros_common import qos
+from nao_ros_common.conversions import stamp_to_seconds
+
+NODES = ("state_estimator", "gait_scheduler", "centroidal_mpc", "recorder", "mujoco_sim")
+PACKAGE = {"state_estimator": "nao_mpc_ros", "gait_scheduler": "nao_mpc_ros",
+           "centroidal_mpc": "nao_mpc_ros", "recorder": "nao_recording",
+           "mujoco_sim": "nao_sim_bridge"}
+#: The topic that shows a node is back.
+OUTPUT = {"state_estimator": "/state_estimate/odom", "gait_scheduler": "/gait/contact_schedule",
+          "centroidal_mpc": "/mpc/diagnostics"}
+LOADED = 5.0  # N: a sole carries weight
+SWING = 1.0  # N: a sole is in the air
+STILL = 0.02  # m/s
+
+
+class Observer:
+    """Watches the stack on sim time and publishes the walking command at 20 Hz."""
+
+    def __init__(self, speed: float):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = n = Node("node_deaths_observer", context=self.context)
+        self.speed = speed
+        self.lock = threading.Lock()
+        self.sim_time = 0.0
+        self.fallen = False
+        self.control_start: float | None = None
+        self.force = {"l": 0.0, "r": 0.0}
+        self.position = np.zeros(3)
+        self.speed_xy = 0.0
+        #: topic -> (wall, sim time) of its latest message
+        self.seen: dict[str, tuple[float, float]] = {}
+        self.plans: list[tuple[float, float]] = []  # (wall, sim time) of MPC plans
+        self._last_cmd = -1.0
+        self.cmd = n.create_publisher(Twist, "/cmd_vel", qos.COMMAND)
+        n.create_subscription(Clock, "/clock", self._on_clock, qos.CLOCK)
+        n.create_subscription(Bool, "/sim/fallen", self._on_fallen, qos.LATCHED)
+        n.create_subscription(Odometry, "/sim/ground_truth/odom", self._on_truth, qos.SENSOR)
+        n.create_subscription(DiagnosticArray, "/mpc/diagnostics", self._on_diag, qos.COMMAND)
+        n.create_subscription(Odometry, "/state_estimate/odom",
+                              lambda _: self._saw("/state_estimate/odom"), qos.SENSOR)
+        n.create_subscription(JointTrajectory, "/gait/contact_schedule",
+                              lambda _: self._saw("/gait/contact_schedule"), qos.COMMAND)
+        for side in self.force:
+            n.create_subscription(WrenchStamped, f"/{side}_foot/wrench",
+                                  self._on_wrench(side), qos.SENSOR)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(n)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _saw(self, topic: str) -> None:
+        with self.lock:
+            self.seen[topic] = (time.monotonic(), self.sim_time)
+
+    def _on_clock(self, msg: Clock) -> None:
+        t = stamp_to_seconds(msg.clock)
+        with self.lock:
+            self.sim_time = t
+        if t - self._last_cmd >= 0.05:
+            self._last_cmd = t
+            walking = self.control_start is not None and t >= self.control_start + 0.5
+            out = Twist()
+            out.linear.x = self.speed if walking else 0.0
+            self.cmd.publish(out)
+
+    def _on_fallen(self, msg: Bool) -> None:
+        self.fallen = self.fallen or msg.data
+
+    def _on_truth(self, msg: Odometry) -> None:
+        p, v = msg.pose.pose.position, msg.twist.twist.linear
+        with self.lock:
+            self.position = np.array([p.x, p.y, p.z])
+            self.speed_xy = float(np.hypot(v.x, v.y))
+
+    def _on_wrench(self, side: str):
+        def store(msg: WrenchStamped) -> None:
+            self.force[side] = msg.wrench.force.z
+        return store
+
+    def _on_diag(self, msg: DiagnosticArray) -> None:
+        if not any(kv.key == "solve_time_ms" for kv in msg.status[0].values):
+            return
+        t = stamp_to_seconds(msg.header.stamp)
+        with self.lock:
+            if self.control_start is None:
+                self.control_start = t
+            self.plans.append((time.monotonic(), t))
+            self.seen["/mpc/diagnostics"] = (time.monotonic(), t)
+
+    def standing_still(self) -> bool:
+        return (self.speed_xy < STILL and self.force["l"] > LOADED
+                and self.force["r"] > LOADED)
+
+    def swinging(self) -> bool:
+        return min(self.force.values()) < SWING
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+
+
+def wait(predicate, timeout: float, period: float = 0.02) -> bool:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(period)
+    return bool(predicate())
+
+
+def child_pid(parent: int, name: str) -> int | None:
+    """The pid of bringup's child running ``name``'s executable."""
+    needle = f"/lib/{PACKAGE[name]}/{name}".encode()
+    for entry in pathlib.Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+            cmdline = (entry / "cmdline").read_bytes()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid == parent and needle in cmdline and b"--repair" not in cmdline:
+            return int(entry.name)
+    return None
+
+
+def walk_for(obs: Observer, seconds: float, timeout: float) -> float | None:
+    """Sim time walked ``seconds`` from now; distance (m) or None if sim time stuck."""
+    t0, x0 = obs.sim_time, obs.position[0]
+    if not wait(lambda: obs.sim_time >= t0 + seconds or obs.fallen, timeout):
+        return None
+    return float(obs.position[0] - x0)
+
+
+def kill_row(obs: Observer, bringup: subprocess.Popen, name: str, args) -> dict:
+    if not wait(obs.swinging, 60.0, period=0.002):
+        return {"node": name, "error": "no swing seen"}
+    pid = child_pid(bringup.pid, name)
+    if pid is None:
+        return {"node": name, "error": "process not found"}
+    wall0, sim0 = time.monotonic(), obs.sim_time
+    plans_before = len(obs.plans)
+    os.kill(pid, signal.SIGKILL)
+    row: dict = {"node": name, "killed_at_sim": round(sim0, 3)}
+    if name == "mujoco_sim":
+        try:
+            row["bringup_status"] = bringup.wait(timeout=120.0)
+        except subprocess.TimeoutExpired:
+            row["bringup_status"] = None
+        row["run_ended_after_wall"] = round(time.monotonic() - wall0, 2)
+        return row
+    topic = OUTPUT.get(name)
+
+    def back() -> bool:
+        if name == "recorder":
+            return child_pid(bringup.pid, name) not in (None, pid)
+        seen = obs.seen.get(topic, (0.0, 0.0))[0] > wall0 + 0.3
+        replanned = any(w > wall0 + 0.3 for w, _ in obs.plans[plans_before:])
+        return seen and replanned and child_pid(bringup.pid, name) not in (None, pid)
+
+    still_at = None
+    end = time.monotonic() + args.resume_timeout
+    while time.monotonic() < end and not back() and not obs.fallen:
+        if still_at is None and obs.standing_still():
+            still_at = obs.sim_time
+        time.sleep(0.005)
+    resumed = back()
+    row.update({
+        "fell": obs.fallen,
+        "safe_after_sim": None if still_at is None else round(still_at - sim0, 3),
+        "resumed": resumed,
+        "resume_after_wall": round(time.monotonic() - wall0, 2) if resumed else None,
+        "resume_after_sim": round(obs.sim_time - sim0, 3) if resumed else None,
+    })
+    if resumed and not obs.fallen:
+        walked = walk_for(obs, args.walk, args.walk * 60.0)
+        row["walked_after_m"] = None if walked is None else round(walked, 3)
+        row["fell"] = obs.fallen
+    return row
+
+
+def read_part(part: pathlib.Path) -> dict:
+    """One bag directory, read with the independent mcap reader (summary and messages)."""
+    files = sorted(part.glob("*.mcap"))
+    out = {"dir": part.name, "closed": (part / "metadata.yaml").exists()}
+    if not files:
+        return {**out, "readable": False}
+    stamps = []
+    count = 0
+    try:
+        with open(files[0], "rb") as stream:
+            reader = make_reader(stream)
+            summary = reader.get_summary()
+            for _, channel, message in reader.iter_messages():
+                count += 1
+                if channel.topic == "/joint_states":
+                    stamps.append(message.log_time * 1e-9)
+    except Exception as exc:  # whatever the reader raises, the part is unreadable
+        return {**out, "readable": False, "error": str(exc)}
+    out.update({"readable": summary is not None, "messages": count,
+                "summary_messages": None if summary is None
+                else summary.statistics.message_count,
+                "joint_states_first": round(stamps[0], 3) if stamps else None,
+                "joint_states_last": round(stamps[-1], 3) if stamps else None,
+                "joint_states_max_gap": round(float(np.max(np.diff(stamps))), 3)
+                if len(stamps) > 1 else None})
+    return out
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--out", type=pathlib.Path, required=True)
+    parser.add_argument("--speed", type=float, default=0.15)
+    parser.add_argument("--walk", type=float, default=2.0,
+                        help="sim seconds of walking before the first kill and after each")
+    parser.add_argument("--nodes", nargs="+", default=list(NODES), choices=NODES)
+    parser.add_argument("--resume-timeout", type=float, default=180.0, help="wall s")
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    bag = args.out / "bag"
+    log = open(args.out / "bringup.log", "w")  # noqa: SIM115 (closed below)
+    bringup = subprocess.Popen(["bringup", "--lockstep", "--record", str(bag)],
+                               stdout=log, stderr=subprocess.STDOUT)
+    obs = Observer(args.speed)
+    rows = []
+    try:
+        if not wait(lambda: obs.control_start is not None, 300.0, period=0.1):
+            raise SystemExit("the MPC never answered")
+        walk_for(obs, args.walk + 0.5, 600.0)
+        for name in args.nodes:
+            if obs.fallen:
+                break
+            rows.append(kill_row(obs, bringup, name, args))
+            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
+    finally:
+        obs.close()
+        if bringup.poll() is None:
+            bringup.send_signal(signal.SIGINT)
+            bringup.wait(timeout=120.0)
+        log.close()
+    parts = sorted(p for p in args.out.iterdir() if p.is_dir() and p.name.startswith("bag"))
+    bags = [read_part(p) for p in sorted(parts, key=lambda p: (len(p.name), p.name))]
+    text = (args.out / "bringup.log").read_text(errors="replace")
+    result = {"speed": args.speed, "rows": rows, "bags": bags,
+              "bringup_exit": bringup.returncode,
+              "respawn_lines": [line for line in text.splitlines() if "respawn" in line],
+              "fallback_lines": [line for line in text.splitlines()
+                                 if "fallback" in line or "watchdog" in line]}
+    (args.out / "node_deaths.json").write_text(json.dumps(result, indent=1))
+    print(json.dumps(result, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
