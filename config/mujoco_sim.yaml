@@ -25,7 +25,7 @@ mujoco_sim:
     servo_kd: 0.25  # position-servo damping per N·m of motor limit [s/rad]
     position_feedforward: true  # position mode: offset the target by tau_ff / Kp
     command_timeout: 0.2  # watchdog: sim time without a valid plan before the onboard fallback takes over [s]
-    fallback: "stand"  # onboard fallback when the watchdog trips: stand (servo to the standing pose), crouch (to a lower one) or hold (freeze the measured posture)
+    fallback: "step_down"  # onboard fallback when the watchdog trips: step_down (swing sole straight down, torso level over both soles), stand (servo to the standing pose), crouch (to a lower one) or hold (freeze the measured posture)
     fallback_settle_time: 0.4  # time the fallback takes from the measured posture to its safe one [s]
     fallback_crouch_knee: 0.2  # crouch fallback: knee bend added to the standing pose [rad]
     max_sole_force: 150.0  # commanded sole forces beyond this are scaled down [N]

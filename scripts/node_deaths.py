@@ -1,7 +1,10 @@
 """The node-death rows of the fault table: SIGKILL each node of a walking stack in turn.
 
 Runs ``bringup --lockstep`` (recorded) and, from its own rclpy node, drives it at
-``--speed`` m/s on sim time. Once walking, it SIGKILLs each node of ``--nodes`` in turn,
+``--speed`` m/s on sim time. Once walking, it first calls ``/stop`` (the time until the
+robot stands still, what it walked meanwhile, whether ``/cmd_vel`` was ignored) and
+``/resume`` (the distance walked in the ``--walk`` s after). Then it SIGKILLs each node
+of ``--nodes`` in turn,
 mid-swing (a sole unloaded), waits for bringup to respawn it and for the walk to go on
 ``--walk`` s, and records what happened; the simulator, killed last, must end the run
 with every bag closed. Then it reads every bag part with the independent ``mcap``
@@ -40,6 +43,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from nao_ros_common import qos
@@ -88,6 +92,8 @@ class Observer:
         for side in self.force:
             n.create_subscription(WrenchStamped, f"/{side}_foot/wrench",
                                   self._on_wrench(side), qos.SENSOR)
+        self.services = {name: n.create_client(Trigger, f"/{name}")
+                         for name in ("stop", "resume")}
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(n)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
@@ -138,6 +144,16 @@ class Observer:
 
     def swinging(self) -> bool:
         return min(self.force.values()) < SWING
+
+    def call(self, name: str, timeout: float = 30.0) -> str:
+        client = self.services[name]
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise RuntimeError(f"/{name} not offered")
+        future = client.call_async(Trigger.Request())
+        if not wait(future.done, timeout):
+            raise RuntimeError(f"/{name} did not answer")
+        response = future.result()
+        return f"{response.success}: {response.message}"
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -226,6 +242,24 @@ def kill_row(obs: Observer, bringup: subprocess.Popen, name: str, args) -> dict:
     return row
 
 
+def stop_row(obs: Observer, args) -> dict:
+    """``/stop`` mid-walk, then ``/resume``."""
+    wait(obs.swinging, 60.0, period=0.002)
+    sim0, x0 = obs.sim_time, obs.position[0]
+    row = {"node": "/stop", "called_at_sim": round(sim0, 3), "stop": obs.call("stop")}
+    still = wait(obs.standing_still, args.resume_timeout, period=0.005)
+    row["safe_after_sim"] = round(obs.sim_time - sim0, 3) if still else None
+    row["walked_to_stop_m"] = round(float(obs.position[0] - x0), 3)
+    # Still stopped 1 s later, though /cmd_vel asks to walk all along.
+    x1 = obs.position[0]
+    walk_for(obs, 1.0, 60.0)
+    row["moved_while_stopped_m"] = round(float(obs.position[0] - x1), 3)
+    row["resume"] = obs.call("resume")
+    row["walked_after_m"] = walk_for(obs, args.walk, args.walk * 60.0)
+    row["fell"] = obs.fallen
+    return row
+
+
 def read_part(part: pathlib.Path) -> dict:
     """One bag directory, read with the independent mcap reader (summary and messages)."""
     files = sorted(part.glob("*.mcap"))
@@ -261,6 +295,7 @@ def main() -> int:
     parser.add_argument("--walk", type=float, default=2.0,
                         help="sim seconds of walking before the first kill and after each")
     parser.add_argument("--nodes", nargs="+", default=list(NODES), choices=NODES)
+    parser.add_argument("--no-stop", action="store_true", help="skip the /stop row")
     parser.add_argument("--resume-timeout", type=float, default=180.0, help="wall s")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
@@ -274,6 +309,9 @@ def main() -> int:
         if not wait(lambda: obs.control_start is not None, 300.0, period=0.1):
             raise SystemExit("the MPC never answered")
         walk_for(obs, args.walk + 0.5, 600.0)
+        if not args.no_stop:
+            rows.append(stop_row(obs, args))
+            print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
         for name in args.nodes:
             if obs.fallen:
                 break

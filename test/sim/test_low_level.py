@@ -8,6 +8,7 @@ from nao_locomotion.model import MOTOR_JOINTS, load_robot_model
 from nao_locomotion.sim.commands import CommandError
 from nao_locomotion.sim.low_level import LowLevelController, LowLevelParams, MotorState
 from nao_locomotion.sim.onboard_fallback import crouched
+from nao_locomotion.sim.step_down_posture import StepDownPosture
 
 N = len(MOTOR_JOINTS)
 LEVEL = np.array([0.0, 0.0, 0.0, 1.0])
@@ -78,7 +79,8 @@ def test_stand_fallback_servos_from_the_measured_posture_to_standing(robot):
     # Tripped mid-swing (left knee bent 0.5 rad more than standing): the targets start at
     # the measured posture, reach the standing pose after the settle time with no jump,
     # and the torque there is the servo law toward standing plus the static feed-forward.
-    ctl = controller(robot, command_timeout=0.2, fallback_settle_time=0.4, servo_kd=0.0)
+    ctl = controller(robot, command_timeout=0.2, fallback="stand", fallback_settle_time=0.4,
+                     servo_kd=0.0)
     give_plan(ctl, 0.0, ctl.nominal)
     swing = ctl.nominal.copy()
     swing[MOTOR_JOINTS.index("LKneePitch")] += 0.5
@@ -142,3 +144,40 @@ def test_stale_wrench_commands_fall_back_to_the_static_split(robot):
         ctl.accept_wrench(s, s, 0.0, [0, 0, 60.0, 0, 0, 0], 0.0)
     assert ctl._fresh_wrenches(0.1) is not None
     assert ctl._fresh_wrenches(0.3) is None
+
+
+def test_step_down_puts_the_swing_sole_down_where_it_is_under_a_level_torso(robot):
+    # Mid-swing: left knee bent 0.5 rad more, hip and ankle pitch half each (sole lifted
+    # and level), torso tilted 0.05 rad. Checked with pinocchio forward kinematics of
+    # the posture it returns: soles flat at one height, each where it was horizontally
+    # relative to the other, the torso level over their midpoint at standing height.
+    ctl = controller(robot)
+    posture = StepDownPosture(robot, ctl.nominal)
+    swing = crouched(ctl.nominal, 0.0)
+    for name, delta in (("LKneePitch", 0.5), ("LHipPitch", -0.25), ("LAnklePitch", -0.25),
+                        ("RHipRoll", 0.03), ("LHipRoll", 0.03)):
+        swing[MOTOR_JOINTS.index(name)] += delta
+    tilt = pin.Quaternion(pin.utils.rpyToMatrix(0.05, 0.0, 0.0)).coeffs()
+    before = soles_in_torso(robot, swing, tilt)
+    assert before[0].translation[2] - before[1].translation[2] > 0.02  # left sole up
+    after = soles_in_torso(robot, posture(swing, tilt), np.array([0.0, 0.0, 0.0, 1.0]))
+    nominal = soles_in_torso(robot, ctl.nominal, np.array([0.0, 0.0, 0.0, 1.0]))
+    for sole in after:
+        assert np.allclose(sole.rotation, np.eye(3), atol=2e-3)
+        assert sole.translation[2] == pytest.approx(nominal[0].translation[2], abs=1e-3)
+    apart_before = before[0].translation[:2] - before[1].translation[:2]
+    apart_after = after[0].translation[:2] - after[1].translation[:2]
+    assert apart_after == pytest.approx(apart_before, abs=2e-3)
+    middle = 0.5 * (after[0].translation[:2] + after[1].translation[:2])
+    assert middle == pytest.approx(np.zeros(2), abs=2e-3)
+
+
+def soles_in_torso(robot, q_motor, quat_xyzw):
+    """Sole placements (world-aligned axes at the torso) by pinocchio forward kinematics."""
+    model, data = robot.model, robot.model.createData()
+    q = pin.neutral(model)
+    q[3:7] = quat_xyzw
+    for name, value in robot.expand_motor(dict(zip(MOTOR_JOINTS, q_motor, strict=True))).items():
+        q[robot.q_index[name]] = value
+    pin.framesForwardKinematics(model, data, q)
+    return [data.oMf[robot.frame_id(s)].copy() for s in ("l_sole", "r_sole")]

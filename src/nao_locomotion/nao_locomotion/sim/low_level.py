@@ -62,6 +62,7 @@ from nao_locomotion.sim.commands import (
 )
 from nao_locomotion.sim.feedforward import WholeBodyFeedforward
 from nao_locomotion.sim.onboard_fallback import FALLBACK_MODES, OnboardFallback
+from nao_locomotion.sim.step_down_posture import StepDownPosture
 
 MODES = ("torque", "position", "stiffness")
 STIFFNESS_OFFSETS = ("none", "static", "planned")
@@ -88,9 +89,11 @@ class LowLevelParams:
                                        "tau_ff / Kp")
     command_timeout: float = param(0.2, "s", "watchdog: sim time without a valid plan "
                                    "before the onboard fallback takes over", 0.005, 60.0)
-    fallback: str = param("stand", "", "onboard fallback when the watchdog trips: stand "
-                          "(servo to the standing pose), crouch (to a lower one) or hold "
-                          "(freeze the measured posture)", choices=FALLBACK_MODES)
+    fallback: str = param("step_down", "", "onboard fallback when the watchdog trips: "
+                          "step_down (swing sole straight down, torso level over both "
+                          "soles), stand (servo to the standing pose), crouch (to a lower "
+                          "one) or hold (freeze the measured posture)",
+                          choices=FALLBACK_MODES)
     fallback_settle_time: float = param(0.4, "s", "time the fallback takes from the "
                                         "measured posture to its safe one", 0.01, 10.0)
     fallback_crouch_knee: float = param(0.2, "rad", "crouch fallback: knee bend added to "
@@ -149,8 +152,9 @@ class LowLevelController:
         self._dcm_steps = max(1, round(self.params.dcm_period / dt))
         self._queue = np.zeros((self._delay_steps + 1, 5, len(MOTOR_JOINTS)))
         p = self.params
-        self.fallback = OnboardFallback(self.nominal, p.fallback, p.fallback_settle_time,
-                                        p.fallback_crouch_knee)
+        self.fallback = OnboardFallback(
+            self.nominal, p.fallback, p.fallback_settle_time, p.fallback_crouch_knee,
+            StepDownPosture(robot, self.nominal) if p.fallback == "step_down" else None)
         self.reset()
 
     def reset(self) -> None:
@@ -217,8 +221,8 @@ class LowLevelController:
     def holding(self) -> bool:
         return self.plan is None or self.watchdog_tripped
 
-    def _check_watchdog(self, q: np.ndarray, t: float) -> None:
-        """Trip the fallback from the measured posture ``q`` when the plan went stale."""
+    def _check_watchdog(self, state: MotorState, t: float) -> None:
+        """Trip the fallback from the measured posture when the plan went stale."""
         if self.plan is None:
             return
         if self.watchdog_tripped:
@@ -228,7 +232,7 @@ class LowLevelController:
                                    f"t = {t:.3f} s")
             return
         if t - self.plan_received > self.params.command_timeout:
-            self.fallback.trip(q, t)
+            self.fallback.trip(state.q, state.base_quat_xyzw, t)
             self.watchdog_tripped = True
             self._settled_reported = False
             self.events.append(
@@ -274,7 +278,7 @@ class LowLevelController:
         """(kp, kd, q target, v target, feed-forward): gains per N·m of limit (1/rad,
         s/rad), targets (rad, rad/s) and torque (N·m), each a number or (25,)."""
         self._promote(t)
-        self._check_watchdog(state.q, t)
+        self._check_watchdog(state, t)
         p = self.params
         if self.holding:
             q_ref = self.fallback.step(state.q, t) if self.watchdog_tripped else self.hold_q

@@ -1,0 +1,101 @@
+"""The fault table's node-death rows and the standing stop, on the real stack over DDS.
+
+One supervised run (``bringup --lockstep``, recorded) walks at 0.15 m/s while
+``scripts/node_deaths.py`` calls ``/stop`` and ``/resume``, then SIGKILLs the state
+estimator, the gait scheduler, the MPC and the recorder in turn, each mid-swing and each
+respawned by bringup, and finally the simulator, which ends the run. Each test checks one
+row of what the script measured (ground truth from the simulator; the bags read with the
+independent ``mcap`` reader).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+from conftest import WORKSPACE
+
+pytestmark = pytest.mark.integration
+
+#: Robot still on both feet within this after a stop or a death that stops it (s, sim).
+SAFE_WITHIN = 3.0
+#: Walked in the 2 s after a resume at 0.15 m/s (m): it walks again.
+WALKS_AGAIN = 0.1
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("node_deaths")
+    result = subprocess.run(
+        [sys.executable, str(WORKSPACE / "scripts/node_deaths.py"), "--out", str(out),
+         "--speed", "0.15", "--walk", "2.0"],
+        capture_output=True, text=True, timeout=1800, env=os.environ.copy())
+    log = (out / "bringup.log").read_text(errors="replace") if (out / "bringup.log").exists() \
+        else ""
+    assert result.returncode == 0, (result.stderr[-3000:], log[-3000:])
+    data = json.loads((out / "node_deaths.json").read_text())
+    data["log"] = log
+    data["by_node"] = {row["node"]: row for row in data["rows"]}
+    return data
+
+
+def _walked_on(row: dict) -> None:
+    assert not row["fell"], row
+    assert row["resumed"], row
+    assert row["walked_after_m"] >= WALKS_AGAIN, row
+
+
+def test_stop_service_stands_the_robot_and_resume_walks_again(run):
+    row = run["by_node"]["/stop"]
+    assert row["stop"].startswith("True") and row["resume"].startswith("True"), row
+    assert row["safe_after_sim"] is not None and row["safe_after_sim"] <= SAFE_WITHIN, row
+    assert abs(row["moved_while_stopped_m"]) < 0.02, row  # /cmd_vel ignored while stopped
+    assert not row["fell"] and row["walked_after_m"] >= WALKS_AGAIN, row
+
+
+def test_killed_estimator_is_respawned_and_the_walk_goes_on(run):
+    _walked_on(run["by_node"]["state_estimator"])
+    assert "respawning state_estimator (respawn 1)" in run["log"]
+
+
+def test_killed_gait_scheduler_is_respawned_and_the_walk_goes_on(run):
+    _walked_on(run["by_node"]["gait_scheduler"])
+    assert "respawning gait_scheduler (respawn 1)" in run["log"]
+
+
+def test_killed_mpc_the_onboard_fallback_stands_the_robot_and_a_respawn_walks_on(run):
+    row = run["by_node"]["centroidal_mpc"]
+    _walked_on(row)
+    assert row["safe_after_sim"] is not None and row["safe_after_sim"] <= SAFE_WITHIN, row
+    assert "respawning centroidal_mpc (respawn 1)" in run["log"]
+    assert any("onboard fallback 'stand'" in line for line in run["fallback_lines"])
+    assert any("stand posture reached" in line for line in run["fallback_lines"])
+
+
+def test_killed_recorder_is_respawned_into_a_new_bag_and_the_killed_one_repaired(run):
+    row = run["by_node"]["recorder"]
+    assert row["resumed"] and not row["fell"], row
+    bags = {b["dir"]: b for b in run["bags"]}
+    first, second = bags["bag"], bags["bag_1"]
+    # The killed recorder's bag was repaired at the end: closed, summary and messages agree.
+    assert first["readable"] and first["closed"], first
+    assert first["summary_messages"] == first["messages"] > 0, first
+    assert second["readable"] and second["closed"], second
+    # The gap between the two recordings is the kill's loss plus the respawn (sim time).
+    gap = second["joint_states_first"] - first["joint_states_last"]
+    assert 0.0 < gap <= row["resume_after_sim"] + 1.0, (gap, row)
+    assert "repairing" in run["log"]
+
+
+def test_killed_simulator_ends_the_run_and_every_bag_is_closed(run):
+    row = run["by_node"]["mujoco_sim"]
+    assert row["bringup_status"] == 1, row  # a node died: bringup's failure status
+    assert "mujoco_sim exited with status -9; stopping all" in run["log"]
+    for bag in run["bags"]:
+        assert bag["readable"] and bag["closed"], bag
+        assert bag["summary_messages"] == bag["messages"], bag
+    # The last recording is gapless: the recorder was stopped cleanly after the simulator.
+    assert run["bags"][-1]["joint_states_max_gap"] <= 0.05, run["bags"][-1]
