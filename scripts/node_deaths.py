@@ -1,9 +1,10 @@
 """The node-death rows of the fault table: SIGKILL each node of a walking stack in turn.
 
-Runs ``bringup --lockstep`` (recorded) and, from its own rclpy node, drives it at
-``--speed`` m/s on sim time. Once walking, it first calls ``/stop`` (the time until the
-robot stands still, what it walked meanwhile, whether ``/cmd_vel`` was ignored) and
-``/resume`` (the distance walked in the ``--walk`` s after). Then it SIGKILLs each node
+Runs ``bringup --lockstep`` (``--pacing wall``: on the wall clock; recorded) and, from
+its own rclpy node, drives it at ``--speed`` m/s on sim time. Once walking, it first
+calls ``/stop`` (the time until the robot stands still, what it walked meanwhile,
+whether ``/cmd_vel`` was ignored) and ``/resume`` (the distance walked in the ``--walk``
+s after). Then it SIGKILLs each node
 of ``--nodes`` in turn,
 mid-swing (a sole unloaded), waits for bringup to respawn it and for the walk to go on
 ``--walk`` s, and records what happened; the simulator, killed last, must end the run
@@ -35,6 +36,7 @@ import time
 
 import numpy as np
 import rclpy
+from ament_index_python.packages import get_package_prefix
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, WrenchStamped
 from mcap.reader import make_reader
@@ -255,7 +257,8 @@ def stop_row(obs: Observer, args) -> dict:
     walk_for(obs, 1.0, 60.0)
     row["moved_while_stopped_m"] = round(float(obs.position[0] - x1), 3)
     row["resume"] = obs.call("resume")
-    row["walked_after_m"] = walk_for(obs, args.walk, args.walk * 60.0)
+    walked = walk_for(obs, args.walk, args.walk * 60.0)
+    row["walked_after_m"] = None if walked is None else round(walked, 3)
     row["fell"] = obs.fallen
     return row
 
@@ -296,12 +299,17 @@ def main() -> int:
                         help="sim seconds of walking before the first kill and after each")
     parser.add_argument("--nodes", nargs="+", default=list(NODES), choices=NODES)
     parser.add_argument("--no-stop", action="store_true", help="skip the /stop row")
+    parser.add_argument("--pacing", choices=("lockstep", "wall"), default="lockstep",
+                        help="wall: the simulator on the wall clock (a dead node's time "
+                             "passes for the robot)")
     parser.add_argument("--resume-timeout", type=float, default=180.0, help="wall s")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     bag = args.out / "bag"
     log = open(args.out / "bringup.log", "w")  # noqa: SIM115 (closed below)
-    bringup = subprocess.Popen(["bringup", "--lockstep", "--record", str(bag)],
+    executable = pathlib.Path(get_package_prefix("nao_bringup")) / "lib/nao_bringup/bringup"
+    pacing = ["--lockstep"] if args.pacing == "lockstep" else []
+    bringup = subprocess.Popen([str(executable), *pacing, "--record", str(bag)],
                                stdout=log, stderr=subprocess.STDOUT)
     obs = Observer(args.speed)
     rows = []
@@ -326,7 +334,7 @@ def main() -> int:
     parts = sorted(p for p in args.out.iterdir() if p.is_dir() and p.name.startswith("bag"))
     bags = [read_part(p) for p in sorted(parts, key=lambda p: (len(p.name), p.name))]
     text = (args.out / "bringup.log").read_text(errors="replace")
-    result = {"speed": args.speed, "rows": rows, "bags": bags,
+    result = {"speed": args.speed, "pacing": args.pacing, "rows": rows, "bags": bags,
               "bringup_exit": bringup.returncode,
               "respawn_lines": [line for line in text.splitlines() if "respawn" in line],
               "fallback_lines": [line for line in text.splitlines()

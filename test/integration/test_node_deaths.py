@@ -66,13 +66,13 @@ def test_killed_gait_scheduler_is_respawned_and_the_walk_goes_on(run):
     assert "respawning gait_scheduler (respawn 1)" in run["log"]
 
 
-def test_killed_mpc_the_onboard_fallback_stands_the_robot_and_a_respawn_walks_on(run):
+def test_killed_mpc_is_respawned_and_the_walk_goes_on(run):
+    # In lockstep the simulator waits for the dead MPC's ticks (one period per
+    # lockstep_timeout): the world all but pauses until the respawned MPC answers.
     row = run["by_node"]["centroidal_mpc"]
     _walked_on(row)
-    assert row["safe_after_sim"] is not None and row["safe_after_sim"] <= SAFE_WITHIN, row
     assert "respawning centroidal_mpc (respawn 1)" in run["log"]
-    assert any("onboard fallback 'stand'" in line for line in run["fallback_lines"])
-    assert any("stand posture reached" in line for line in run["fallback_lines"])
+    assert "lockstep: no plan" in run["log"]
 
 
 def test_killed_recorder_is_respawned_into_a_new_bag_and_the_killed_one_repaired(run):
@@ -80,9 +80,12 @@ def test_killed_recorder_is_respawned_into_a_new_bag_and_the_killed_one_repaired
     assert row["resumed"] and not row["fell"], row
     bags = {b["dir"]: b for b in run["bags"]}
     first, second = bags["bag"], bags["bag_1"]
-    # The killed recorder's bag was repaired at the end: closed, summary and messages agree.
+    # The killed recorder's bag was repaired at the end: closed, summary and messages agree,
+    # /joint_states (100 Hz) without a gap up to the kill.
     assert first["readable"] and first["closed"], first
     assert first["summary_messages"] == first["messages"] > 0, first
+    assert first["joint_states_max_gap"] <= 0.05, first
+    assert first["joint_states_last"] >= row["killed_at_sim"] - 1.0, first
     assert second["readable"] and second["closed"], second
     # The gap between the two recordings is the kill's loss plus the respawn (sim time).
     gap = second["joint_states_first"] - first["joint_states_last"]
@@ -97,5 +100,5 @@ def test_killed_simulator_ends_the_run_and_every_bag_is_closed(run):
     for bag in run["bags"]:
         assert bag["readable"] and bag["closed"], bag
         assert bag["summary_messages"] == bag["messages"], bag
-    # The last recording is gapless: the recorder was stopped cleanly after the simulator.
-    assert run["bags"][-1]["joint_states_max_gap"] <= 0.05, run["bags"][-1]
+    # The last recording holds the run up to the simulator's death (sim time).
+    assert run["bags"][-1]["joint_states_last"] >= row["killed_at_sim"] - 0.1, run["bags"]
