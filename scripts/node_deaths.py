@@ -4,10 +4,9 @@ Runs ``bringup --lockstep`` (``--pacing wall``: on the wall clock; recorded) and
 its own rclpy node, drives it at ``--speed`` m/s on sim time. Once walking, it first
 calls ``/stop`` (the time until the robot stands still, what it walked meanwhile,
 whether ``/cmd_vel`` was ignored) and ``/resume`` (the distance walked in the ``--walk``
-s after). Then it SIGKILLs each node
-of ``--nodes`` in turn,
-mid-swing (a sole unloaded), waits for bringup to respawn it and for the walk to go on
-``--walk`` s, and records what happened; the simulator, killed last, must end the run
+s after). Then it SIGKILLs each node of ``--nodes`` in turn, mid-swing (a sole
+unloaded), waits for bringup to respawn it and for the walk to go on ``--walk`` s, and
+records what happened; the simulator, killed last, must end the run
 with every bag closed. Then it reads every bag part with the independent ``mcap``
 reader. Prints one JSON document (also written to ``OUT/node_deaths.json``):
 
