@@ -10,7 +10,7 @@ state (the watchdog's ``command_timeout`` plus the settle time, and the time unt
 torso's horizontal speed is below 0.02 m/s with both soles loaded), and whether the
 walk resumed (distance walked in the ``--after`` s).
 
-    python benchmarks/bench_onboard_fallback.py --modes hold stand:0.4 crouch:0.4
+    python benchmarks/bench_onboard_fallback.py --modes hold stand:0.4 step_down:0.4:0
 """
 
 from __future__ import annotations
@@ -48,9 +48,9 @@ def silent_tick(loop: StackLoop, profile) -> tuple[float, bool, np.ndarray, floa
     return t, obs.fallen, forces, speed
 
 
-def run_case(mode: str, settle: float, kill_at: float, args) -> dict:
+def run_case(mode: str, settle: float, centering: float, kill_at: float, args) -> dict:
     low = dataclasses.replace(SimParams().low_level, fallback=mode,
-                              fallback_settle_time=settle)
+                              fallback_settle_time=settle, fallback_centering=centering)
     loop = StackLoop(LoopParams(sim=dataclasses.replace(SimParams(), low_level=low)))
     def profile(t):
         return (args.speed if t >= 0.5 else 0.0, 0.0, 0.0)
@@ -84,7 +84,7 @@ def run_case(mode: str, settle: float, kill_at: float, args) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--modes", nargs="+", default=["hold", "stand:0.4"],
-                        help="fallback[:settle_time]")
+                        help="fallback[:settle_time[:centering]]")
     parser.add_argument("--speed", type=float, default=0.2)
     parser.add_argument("--walk", type=float, default=3.0, help="walk before the kill (s)")
     parser.add_argument("--phases", type=int, default=8)
@@ -92,15 +92,16 @@ def main() -> None:
     parser.add_argument("--after", type=float, default=3.0, help="walk after it is back (s)")
     args = parser.parse_args()
     for spec in args.modes:
-        mode, _, settle = spec.partition(":")
-        settle_time = float(settle or 0.4)
-        cases = [run_case(mode, settle_time, args.walk + k * CYCLE / args.phases, args)
-                 for k in range(args.phases)]
+        mode, settle, centering = [*spec.split(":"), "", ""][:3]
+        settle_time, centre = float(settle or 0.4), float(centering or 1.0)
+        cases = [run_case(mode, settle_time, centre, args.walk + k * CYCLE / args.phases,
+                          args) for k in range(args.phases)]
         falls = sum(c["fell"] for c in cases)
         still = [c["still_after"] for c in cases if c.get("still_after") is not None]
         resumed = [c for c in cases if not c["fell"]]
         print(json.dumps({
-            "fallback": mode, "settle_time": settle_time, "speed": args.speed,
+            "fallback": mode, "settle_time": settle_time, "centering": centre,
+            "speed": args.speed,
             "cases": len(cases), "falls": falls,
             "still_after_median_s": float(np.median(still)) if still else None,
             "still_after_max_s": max(still) if still else None,

@@ -96,6 +96,9 @@ class LowLevelParams:
                           choices=FALLBACK_MODES)
     fallback_settle_time: float = param(0.4, "s", "time the fallback takes from the "
                                         "measured posture to its safe one", 0.01, 10.0)
+    fallback_centering: float = param(1.0, "", "step_down fallback: how far the torso "
+                                      "moves from where it is toward over the soles' "
+                                      "midpoint (0: stays, 1: centred)", 0.0, 1.0)
     fallback_crouch_knee: float = param(0.2, "rad", "crouch fallback: knee bend added to "
                                         "the standing pose", 0.0, 1.0)
     max_sole_force: float = param(150.0, "N", "commanded sole forces beyond this are "
@@ -154,7 +157,8 @@ class LowLevelController:
         p = self.params
         self.fallback = OnboardFallback(
             self.nominal, p.fallback, p.fallback_settle_time, p.fallback_crouch_knee,
-            StepDownPosture(robot, self.nominal) if p.fallback == "step_down" else None)
+            StepDownPosture(robot, self.nominal, p.fallback_centering)
+            if p.fallback == "step_down" else None)
         self.reset()
 
     def reset(self) -> None:

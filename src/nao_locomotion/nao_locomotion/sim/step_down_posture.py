@@ -6,8 +6,9 @@ orientation (the robot's own sensors), with pinocchio forward kinematics:
 * the stance sole is the lower one; the floor is at its height;
 * the swing sole comes straight down to the floor where it is (same x, y and heading),
   flat; the stance sole stays, made flat;
-* the torso goes level, at the standing pose's height above the soles, over their
-  midpoint, heading between theirs.
+* the torso goes level, at the standing pose's height above the soles, heading between
+  theirs, horizontally ``centering`` of the way from where it is to over the soles'
+  midpoint (0: it stays, the step ends under the body as it is; 1: centred).
 
 The leg joints that give both soles those placements relative to the torso come from a
 damped least-squares inverse kinematics (the two legs share ``LHipYawPitch``, so 11
@@ -42,8 +43,9 @@ class StepDownPosture:
     """``posture(q_motor, base_quat_xyzw)``: the step-down posture (25,) in MOTOR_JOINTS
     order (see the module docstring)."""
 
-    def __init__(self, robot: RobotModel, standing: np.ndarray):
+    def __init__(self, robot: RobotModel, standing: np.ndarray, centering: float = 1.0):
         self.robot = robot
+        self.centering = centering
         self.model = robot.model
         self.data = self.model.createData()
         self.standing = standing.copy()
@@ -83,8 +85,9 @@ class StepDownPosture:
         placed = [_level(_yaw(s.rotation), [*s.translation[:2], floor]) for s in soles]
         yaws = [_yaw(s.rotation) for s in placed]
         heading = float(np.arctan2(np.mean(np.sin(yaws)), np.mean(np.cos(yaws))))
-        middle = 0.5 * (placed[0].translation + placed[1].translation)
-        torso = _level(heading, [middle[0], middle[1], floor + self.height])
+        middle = 0.5 * (placed[0].translation[:2] + placed[1].translation[:2])
+        x, y = self.centering * middle  # the torso is at the origin now
+        torso = _level(heading, [x, y, floor + self.height])
         return [torso.actInv(s) for s in placed]
 
     def __call__(self, q_motor: np.ndarray, quat_xyzw) -> np.ndarray:
