@@ -27,7 +27,7 @@ mujoco_sim:
     command_timeout: 0.2  # watchdog: sim time without a valid plan before the onboard fallback takes over [s]
     fallback: "step_down"  # onboard fallback when the watchdog trips: step_down (swing sole straight down, torso level over both soles), stand (servo to the standing pose), crouch (to a lower one) or hold (freeze the measured posture)
     fallback_settle_time: 0.4  # time the fallback takes from the measured posture to its safe one [s]
-    fallback_centering: 1.0  # step_down fallback: how far the torso moves from where it is toward over the soles' midpoint (0: stays, 1: centred)
+    fallback_centering: 0.0  # step_down fallback: how far the torso moves from where it is toward over the soles' midpoint (0: stays, 1: centred)
     fallback_crouch_knee: 0.2  # crouch fallback: knee bend added to the standing pose [rad]
     max_sole_force: 150.0  # commanded sole forces beyond this are scaled down [N]
     transport_delay: 0.0  # time from the low level's command to the motor boards applying it (a whole number of physics steps) [s]

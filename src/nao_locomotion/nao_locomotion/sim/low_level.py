@@ -96,7 +96,7 @@ class LowLevelParams:
                           choices=FALLBACK_MODES)
     fallback_settle_time: float = param(0.4, "s", "time the fallback takes from the "
                                         "measured posture to its safe one", 0.01, 10.0)
-    fallback_centering: float = param(1.0, "", "step_down fallback: how far the torso "
+    fallback_centering: float = param(0.0, "", "step_down fallback: how far the torso "
                                       "moves from where it is toward over the soles' "
                                       "midpoint (0: stays, 1: centred)", 0.0, 1.0)
     fallback_crouch_knee: float = param(0.2, "rad", "crouch fallback: knee bend added to "
