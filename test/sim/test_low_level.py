@@ -152,7 +152,7 @@ def test_step_down_puts_the_swing_sole_down_where_it_is_under_a_level_torso(robo
     # the posture it returns: soles flat at one height, each where it was horizontally
     # relative to the other, the torso level over their midpoint at standing height.
     ctl = controller(robot)
-    posture = StepDownPosture(robot, ctl.nominal)
+    posture = StepDownPosture(robot, ctl.nominal, centering=1.0)
     swing = crouched(ctl.nominal, 0.0)
     for name, delta in (("LKneePitch", 0.5), ("LHipPitch", -0.25), ("LAnklePitch", -0.25),
                         ("RHipRoll", 0.03), ("LHipRoll", 0.03)):
@@ -170,6 +170,11 @@ def test_step_down_puts_the_swing_sole_down_where_it_is_under_a_level_torso(robo
     assert apart_after == pytest.approx(apart_before, abs=2e-3)
     middle = 0.5 * (after[0].translation[:2] + after[1].translation[:2])
     assert middle == pytest.approx(np.zeros(2), abs=2e-3)
+    # centering 0 (the default): the torso stays where it is over the soles.
+    stays = soles_in_torso(robot, StepDownPosture(robot, ctl.nominal)(swing, tilt),
+                           np.array([0.0, 0.0, 0.0, 1.0]))
+    for sole, was in zip(stays, before, strict=True):
+        assert sole.translation[:2] == pytest.approx(was.translation[:2], abs=2e-3)
 
 
 def soles_in_torso(robot, q_motor, quat_xyzw):

@@ -43,7 +43,7 @@ class StepDownPosture:
     """``posture(q_motor, base_quat_xyzw)``: the step-down posture (25,) in MOTOR_JOINTS
     order (see the module docstring)."""
 
-    def __init__(self, robot: RobotModel, standing: np.ndarray, centering: float = 1.0):
+    def __init__(self, robot: RobotModel, standing: np.ndarray, centering: float = 0.0):
         self.robot = robot
         self.centering = centering
         self.model = robot.model
