@@ -1,6 +1,6 @@
 """The node-death rows of the fault table: SIGKILL each node of a walking stack in turn.
 
-Runs ``bringup --lockstep`` (``--pacing wall``: on the wall clock; recorded) and, from
+Runs ``bringup --lockstep`` (``--pacing wall`` / ``bounded``: real time; recorded) and, from
 its own rclpy node, drives it at ``--speed`` m/s on sim time. Once walking, it first
 calls ``/stop`` (the time until the robot stands still, what it walked meanwhile,
 whether ``/cmd_vel`` was ignored) and ``/resume`` (the distance walked in the ``--walk``
@@ -298,8 +298,11 @@ def main() -> int:
                         help="sim seconds of walking before the first kill and after each")
     parser.add_argument("--nodes", nargs="+", default=list(NODES), choices=NODES)
     parser.add_argument("--no-stop", action="store_true", help="skip the /stop row")
-    parser.add_argument("--pacing", choices=("lockstep", "wall"), default="lockstep",
-                        help="wall: the simulator on the wall clock (a dead node's time "
+    parser.add_argument("--pacing", choices=("lockstep", "wall", "bounded"),
+                        default="lockstep",
+                        help="wall: the simulator on the wall clock; bounded: real time "
+                             "never ahead of the controller, which is waited for "
+                             "lockstep_timeout (1 s) at most (a dead node's time then "
                              "passes for the robot)")
     parser.add_argument("--resume-timeout", type=float, default=180.0, help="wall s")
     args = parser.parse_args()
@@ -307,7 +310,8 @@ def main() -> int:
     bag = args.out / "bag"
     log = open(args.out / "bringup.log", "w")  # noqa: SIM115 (closed below)
     executable = pathlib.Path(get_package_prefix("nao_bringup")) / "lib/nao_bringup/bringup"
-    pacing = ["--lockstep"] if args.pacing == "lockstep" else []
+    pacing = {"lockstep": ["--lockstep"], "wall": [],
+              "bounded": ["--max-controller-lag", "0"]}[args.pacing]
     bringup = subprocess.Popen([str(executable), *pacing, "--record", str(bag)],
                                stdout=log, stderr=subprocess.STDOUT)
     obs = Observer(args.speed)
