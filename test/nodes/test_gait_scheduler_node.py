@@ -10,6 +10,7 @@ from gait_estimation_probe import Probe
 from geometry_msgs.msg import Twist, TwistStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from nao_locomotion.parameters import load_yaml
@@ -54,7 +55,8 @@ def filtered(probe):
 
 
 def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
-    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS)
+    # One message per command here: the command timeout off (it has its own test below).
+    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "command_timeout:=0.0")
     cmd = probe.publisher(Twist, "/cmd_vel", qos.COMMAND)
     assert wait_for(lambda: len(probe.messages("/gait/contact_schedule")) > 5, 20.0), \
         node.output()
@@ -100,7 +102,8 @@ def test_schedule_ticks_on_the_grid_of_a_lockstep_clock(start_node, probe):
     """Like the simulator in lockstep: the clock advances 1 ms at a time and stops at each
     20 ms tick until that tick's schedule arrives. The node starts with the clock already
     running (off the grid), and still answers every tick with a schedule stamped on it."""
-    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true")
+    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true",
+                      "-p", "command_timeout:=0.0")  # one command message for the run
     clock = probe.publisher(Clock, "/clock", qos.CLOCK)
     assert wait_for(lambda: clock.get_subscription_count() > 0, 20.0), node.output()
     ns = 5_007_000_000   # integer nanoseconds: exact grid arithmetic
@@ -152,7 +155,8 @@ def swing_lengths(probe, foot):
     ([0.0, 0.0], 0.35),    # never loaded: nominal 0.3 s + max_swing_extension 0.05 s
 ])
 def test_measured_contact_ends_swings_early_or_late(start_node, probe, measured, expected):
-    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true")
+    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true",
+                      "-p", "command_timeout:=0.0")  # one command message for the run
     clock = probe.publisher(Clock, "/clock", qos.CLOCK)
     contacts = probe.publisher(JointState, "/state_estimate/contacts", qos.SENSOR)
     cmd = probe.publisher(Twist, "/cmd_vel", qos.COMMAND)
@@ -178,3 +182,33 @@ def test_measured_contact_ends_swings_early_or_late(start_node, probe, measured,
     else:                # waited at progress 1 past the nominal touchdown
         assert np.sum(swinging & (progress == 1.0)) >= len(lengths)
     assert node.alive()
+
+
+def test_a_quiet_cmd_vel_times_out_and_stop_ignores_it_until_resume(start_node, probe):
+    node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS)
+    cmd = probe.publisher(Twist, "/cmd_vel", qos.COMMAND)
+    assert wait_for(lambda: cmd.get_subscription_count() > 0, 20.0), node.output()
+    published = time.monotonic()
+    cmd.publish(twist(0.1))  # one message, then the publisher goes quiet
+    assert wait_for(lambda: (filtered(probe) or (0.0,))[0] > 0.05, 10.0), filtered(probe)
+    assert wait_for(lambda: filtered(probe)[0] == 0.0, 10.0), filtered(probe)
+    # The 1 s timeout (wall clock here, no /clock) plus the 0.2 s ramp down at 0.5 m/s^2.
+    assert 1.0 <= time.monotonic() - published <= 3.0
+
+    def call(name):
+        client = probe.node.create_client(Trigger, f"/{name}")
+        assert client.wait_for_service(timeout_sec=10.0)
+        future = client.call_async(Trigger.Request())
+        assert wait_for(future.done, 10.0)
+        return future.result()
+
+    assert call("stop").success
+    for _ in range(10):
+        cmd.publish(twist(0.1))
+        time.sleep(0.1)
+    assert filtered(probe)[0] == 0.0
+    assert "ignored velocity request" in node.output()
+    assert call("resume").success
+    assert not call("resume").success  # nothing to resume any more
+    cmd.publish(twist(0.1))
+    assert wait_for(lambda: filtered(probe)[0] > 0.05, 10.0), filtered(probe)

@@ -134,7 +134,11 @@ class GaitSchedulerNode(Node):
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         verdict = self.filter.request(*twist_tuple(msg), self._now())
-        if not verdict.accepted or verdict.clamped:
+        # A call site per kind of warning: rclpy throttles each on its own.
+        if not verdict.accepted:  # noqa: SIM114
+            self.get_logger().warning(f"/cmd_vel {verdict.reason}",
+                                      throttle_duration_sec=THROTTLE)
+        elif verdict.clamped:
             self.get_logger().warning(f"/cmd_vel {verdict.reason}",
                                       throttle_duration_sec=THROTTLE)
 
