@@ -16,7 +16,8 @@ reader. Prints one JSON document (also written to ``OUT/node_deaths.json``):
   from the kill until the respawned node's output is back and the MPC plans again), the
   distance walked in the ``--walk`` s after it, and the lines the other nodes logged;
 * the bags: per part readable or not, messages, closed (``metadata.yaml``) or repaired,
-  and the largest gap of ``/joint_states`` within and between the parts (sim time).
+  and the first, last and largest gap of the ``/joint_states`` header stamps (decoded
+  with ``mcap-ros2-support``; sim time).
 
     python scripts/node_deaths.py --out runs/node_deaths
 """
@@ -39,6 +40,7 @@ from ament_index_python.packages import get_package_prefix
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, WrenchStamped
 from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -50,7 +52,7 @@ from trajectory_msgs.msg import JointTrajectory
 from nao_ros_common import qos
 from nao_ros_common.conversions import stamp_to_seconds
 
-NODES = ("state_estimator", "gait_scheduler", "centroidal_mpc", "recorder", "mujoco_sim")
+NODES = ("state_estimator", "gait_scheduler", "recorder", "centroidal_mpc", "mujoco_sim")
 PACKAGE = {"state_estimator": "nao_mpc_ros", "gait_scheduler": "nao_mpc_ros",
            "centroidal_mpc": "nao_mpc_ros", "recorder": "nao_recording",
            "mujoco_sim": "nao_sim_bridge"}
@@ -268,16 +270,13 @@ def read_part(part: pathlib.Path) -> dict:
     out = {"dir": part.name, "closed": (part / "metadata.yaml").exists()}
     if not files:
         return {**out, "readable": False}
-    stamps = []
-    count = 0
     try:
         with open(files[0], "rb") as stream:
-            reader = make_reader(stream)
+            reader = make_reader(stream, decoder_factories=[DecoderFactory()])
             summary = reader.get_summary()
-            for _, channel, message in reader.iter_messages():
-                count += 1
-                if channel.topic == "/joint_states":
-                    stamps.append(message.log_time * 1e-9)
+            count = sum(1 for _ in reader.iter_messages())
+            stamps = sorted(stamp_to_seconds(decoded.header.stamp) for _, _, _, decoded
+                            in reader.iter_decoded_messages(topics=["/joint_states"]))
     except Exception as exc:  # whatever the reader raises, the part is unreadable
         return {**out, "readable": False, "error": str(exc)}
     out.update({"readable": summary is not None, "messages": count,
@@ -324,8 +323,9 @@ def main() -> int:
             rows.append(stop_row(obs, args))
             print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
         for name in args.nodes:
-            if obs.fallen:
-                break
+            if obs.fallen and name != "mujoco_sim":  # the simulator's death ends the run
+                rows.append({"node": name, "skipped": "the robot had fallen"})
+                continue
             rows.append(kill_row(obs, bringup, name, args))
             print(json.dumps(rows[-1]), file=sys.stderr, flush=True)
     finally:

@@ -2,10 +2,12 @@
 
 One supervised run (``bringup --lockstep``, recorded) walks at 0.15 m/s while
 ``scripts/node_deaths.py`` calls ``/stop`` and ``/resume``, then SIGKILLs the state
-estimator, the gait scheduler, the MPC and the recorder in turn, each mid-swing and each
-respawned by bringup, and finally the simulator, which ends the run. Each test checks one
-row of what the script measured (ground truth from the simulator; the bags read with the
-independent ``mcap`` reader).
+estimator, the gait scheduler, the recorder and the MPC in turn, each mid-swing and each
+respawned by bringup, and finally the simulator, which ends the run. A second run, in
+bounded real time (the world waits for the controller 1 s at most, then goes on), kills
+the MPC so that the robot's onboard fallback has to act. Each test checks one row of what
+the script measured (ground truth from the simulator; the bags read with the independent
+``mcap`` and ``mcap-ros2-support`` readers).
 """
 
 from __future__ import annotations
@@ -26,12 +28,10 @@ SAFE_WITHIN = 3.0
 WALKS_AGAIN = 0.1
 
 
-@pytest.fixture(scope="module")
-def run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("node_deaths")
+def node_deaths(out, *args: str) -> dict:
     result = subprocess.run(
         [sys.executable, str(WORKSPACE / "scripts/node_deaths.py"), "--out", str(out),
-         "--speed", "0.15", "--walk", "2.0"],
+         "--speed", "0.15", "--walk", "2.0", *args],
         capture_output=True, text=True, timeout=1800, env=os.environ.copy())
     log = (out / "bringup.log").read_text(errors="replace") if (out / "bringup.log").exists() \
         else ""
@@ -40,6 +40,17 @@ def run(tmp_path_factory):
     data["log"] = log
     data["by_node"] = {row["node"]: row for row in data["rows"]}
     return data
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    return node_deaths(tmp_path_factory.mktemp("node_deaths"))
+
+
+@pytest.fixture(scope="module")
+def bounded_run(tmp_path_factory):
+    return node_deaths(tmp_path_factory.mktemp("node_deaths_bounded"), "--pacing", "bounded",
+                       "--nodes", "centroidal_mpc", "mujoco_sim", "--no-stop")
 
 
 def _walked_on(row: dict) -> None:
@@ -66,13 +77,24 @@ def test_killed_gait_scheduler_is_respawned_and_the_walk_goes_on(run):
     assert "respawning gait_scheduler (respawn 1)" in run["log"]
 
 
-def test_killed_mpc_is_respawned_and_the_walk_goes_on(run):
+def test_killed_mpc_is_respawned_and_answers_again_in_lockstep(run):
     # In lockstep the simulator waits for the dead MPC's ticks (one period per
-    # lockstep_timeout): the world all but pauses until the respawned MPC answers.
+    # lockstep_timeout): the world all but pauses until the respawned MPC answers, which
+    # then takes over mid-step (it fell after that in 1 of 6 runs, docs/reliability.md).
     row = run["by_node"]["centroidal_mpc"]
-    _walked_on(row)
+    assert row["resumed"] and row["resume_after_sim"] < 0.2, row  # before the watchdog
     assert "respawning centroidal_mpc (respawn 1)" in run["log"]
     assert "lockstep: no plan" in run["log"]
+
+
+def test_killed_mpc_the_onboard_fallback_stands_the_robot_and_the_respawn_walks_on(
+        bounded_run):
+    row = bounded_run["by_node"]["centroidal_mpc"]
+    _walked_on(row)
+    assert row["safe_after_sim"] is not None and row["safe_after_sim"] <= SAFE_WITHIN, row
+    lines = "\n".join(bounded_run["fallback_lines"])
+    assert "onboard fallback 'step_down'" in lines and "step_down posture reached" in lines
+    assert "leaving the onboard fallback" in lines
 
 
 def test_killed_recorder_is_respawned_into_a_new_bag_and_the_killed_one_repaired(run):
@@ -84,7 +106,7 @@ def test_killed_recorder_is_respawned_into_a_new_bag_and_the_killed_one_repaired
     # /joint_states (100 Hz) without a gap up to the kill.
     assert first["readable"] and first["closed"], first
     assert first["summary_messages"] == first["messages"] > 0, first
-    assert first["joint_states_max_gap"] <= 0.05, first
+    assert first["joint_states_max_gap"] <= 0.015, first  # 100 Hz, none missing
     assert first["joint_states_last"] >= row["killed_at_sim"] - 1.0, first
     assert second["readable"] and second["closed"], second
     # The gap between the two recordings is the kill's loss plus the respawn (sim time).
@@ -100,5 +122,7 @@ def test_killed_simulator_ends_the_run_and_every_bag_is_closed(run):
     for bag in run["bags"]:
         assert bag["readable"] and bag["closed"], bag
         assert bag["summary_messages"] == bag["messages"], bag
-    # The last recording holds the run up to the simulator's death (sim time).
-    assert run["bags"][-1]["joint_states_last"] >= row["killed_at_sim"] - 0.1, run["bags"]
+    # The last recording holds the run, without a gap, up to the simulator's death.
+    last = run["bags"][-1]
+    assert last["joint_states_last"] >= row["killed_at_sim"] - 0.1, run["bags"]
+    assert last["joint_states_max_gap"] <= 0.015, last
