@@ -28,6 +28,7 @@ import argparse
 import json
 import os
 import pathlib
+import shutil
 import signal
 import subprocess
 import sys
@@ -36,7 +37,7 @@ import time
 
 import numpy as np
 import rclpy
-from ament_index_python.packages import get_package_prefix
+from ament_index_python.packages import get_package_prefix, get_package_share_directory
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, WrenchStamped
 from mcap.reader import make_reader
@@ -289,6 +290,19 @@ def read_part(part: pathlib.Path) -> dict:
     return out
 
 
+def config_copy(directory: pathlib.Path, profile: str) -> pathlib.Path:
+    """The shipped ``config/`` copied to ``directory`` with the simulator's ``profile``."""
+    shipped = pathlib.Path(get_package_share_directory("nao_bringup")) / "config"
+    shutil.copytree(shipped, directory, dirs_exist_ok=True)
+    sim = directory / "mujoco_sim.yaml"
+    lines = sim.read_text().splitlines()
+    for i, line in enumerate(lines):
+        if line.strip().startswith("profile:"):
+            lines[i] = f'{line[:len(line) - len(line.lstrip())]}profile: "{profile}"'
+    sim.write_text("\n".join(lines) + "\n")
+    return directory
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=pathlib.Path, required=True)
@@ -303,6 +317,8 @@ def main() -> int:
                              "never ahead of the controller, which is waited for "
                              "lockstep_timeout (1 s) at most (a dead node's time then "
                              "passes for the robot)")
+    parser.add_argument("--sim-profile", choices=("ideal", "nao"), default=None,
+                        help="the simulator's profile (default: config/mujoco_sim.yaml's)")
     parser.add_argument("--resume-timeout", type=float, default=180.0, help="wall s")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
@@ -311,7 +327,10 @@ def main() -> int:
     executable = pathlib.Path(get_package_prefix("nao_bringup")) / "lib/nao_bringup/bringup"
     pacing = {"lockstep": ["--lockstep"], "wall": [],
               "bounded": ["--max-controller-lag", "0"]}[args.pacing]
-    bringup = subprocess.Popen([str(executable), *pacing, "--record", str(bag)],
+    configs = []
+    if args.sim_profile is not None:
+        configs = ["--config-dir", str(config_copy(args.out / "config", args.sim_profile))]
+    bringup = subprocess.Popen([str(executable), *pacing, "--record", str(bag), *configs],
                                stdout=log, stderr=subprocess.STDOUT)
     obs = Observer(args.speed)
     rows = []
@@ -337,7 +356,8 @@ def main() -> int:
     parts = sorted(p for p in args.out.iterdir() if p.is_dir() and p.name.startswith("bag"))
     bags = [read_part(p) for p in sorted(parts, key=lambda p: (len(p.name), p.name))]
     text = (args.out / "bringup.log").read_text(errors="replace")
-    result = {"speed": args.speed, "pacing": args.pacing, "rows": rows, "bags": bags,
+    result = {"speed": args.speed, "pacing": args.pacing, "sim_profile": args.sim_profile,
+              "rows": rows, "bags": bags,
               "bringup_exit": bringup.returncode,
               "respawn_lines": [line for line in text.splitlines() if "respawn" in line],
               "fallback_lines": [line for line in text.splitlines()

@@ -7,7 +7,9 @@ respawned by bringup, and finally the simulator, which ends the run. A second ru
 bounded real time (the world waits for the controller 1 s at most, then goes on), kills
 the MPC so that the robot's onboard fallback has to act. Each test checks one row of what
 the script measured (ground truth from the simulator; the bags read with the independent
-``mcap`` and ``mcap-ros2-support`` readers).
+``mcap`` and ``mcap-ros2-support`` readers). The simulator runs its ``ideal`` profile:
+on the shipped ``nao`` profile the walk itself falls now and then (docs/reliability.md),
+which is not what these rows test.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ WALKS_AGAIN = 0.1
 def node_deaths(out, *args: str) -> dict:
     result = subprocess.run(
         [sys.executable, str(WORKSPACE / "scripts/node_deaths.py"), "--out", str(out),
-         "--speed", "0.15", "--walk", "2.0", *args],
+         "--speed", "0.15", "--walk", "2.0", "--sim-profile", "ideal", *args],
         capture_output=True, text=True, timeout=1800, env=os.environ.copy())
     log = (out / "bringup.log").read_text(errors="replace") if (out / "bringup.log").exists() \
         else ""
