@@ -23,6 +23,7 @@ import numpy as np
 
 from nao_locomotion.loop.stack_loop import LoopParams, StackLoop
 from nao_locomotion.sim import SimParams
+from nao_locomotion.sim.profiles import PROFILES, sim_profile
 
 #: Gait cycle: two swings of 0.3 s and two double supports of 0.1 s.
 CYCLE = 0.8
@@ -49,9 +50,15 @@ def silent_tick(loop: StackLoop, profile) -> tuple[float, bool, np.ndarray, floa
 
 
 def run_case(mode: str, settle: float, centering: float, kill_at: float, args) -> dict:
-    low = dataclasses.replace(SimParams().low_level, fallback=mode,
+    base = SimParams()
+    low = dataclasses.replace(base.low_level, fallback=mode,
                               fallback_settle_time=settle, fallback_centering=centering)
-    loop = StackLoop(LoopParams(sim=dataclasses.replace(SimParams(), low_level=low)))
+    sim = sim_profile(args.profile, dataclasses.replace(base, low_level=low))
+    loop_params = LoopParams(sim=sim)
+    if not sim.imu.measures_yaw:  # an IMU without yaw: the estimator integrates it
+        loop_params = dataclasses.replace(loop_params, estimator=dataclasses.replace(
+            loop_params.estimator, yaw_source="gyro"))
+    loop = StackLoop(loop_params)
     def profile(t):
         return (args.speed if t >= 0.5 else 0.0, 0.0, 0.0)
     records = loop.run(kill_at, profile)
@@ -86,6 +93,8 @@ def main() -> None:
     parser.add_argument("--modes", nargs="+", default=["hold", "stand:0.4"],
                         help="fallback[:settle_time[:centering]]")
     parser.add_argument("--speed", type=float, default=0.2)
+    parser.add_argument("--profile", choices=sorted(PROFILES), default="ideal",
+                        help="simulator profile")
     parser.add_argument("--walk", type=float, default=3.0, help="walk before the kill (s)")
     parser.add_argument("--phases", type=int, default=8)
     parser.add_argument("--down", type=float, default=2.0, help="MPC down (s of sim time)")
@@ -101,6 +110,7 @@ def main() -> None:
         resumed = [c for c in cases if not c["fell"]]
         print(json.dumps({
             "fallback": mode, "settle_time": settle_time, "centering": centre,
+            "profile": args.profile,
             "speed": args.speed,
             "cases": len(cases), "falls": falls,
             "still_after_median_s": float(np.median(still)) if still else None,
