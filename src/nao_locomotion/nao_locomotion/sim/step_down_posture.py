@@ -35,7 +35,7 @@ def _yaw(rotation: np.ndarray) -> float:
     return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
 
 
-def _level(yaw: float, position: np.ndarray) -> pin.SE3:
+def _level(yaw: float, position: np.ndarray | list[float]) -> pin.SE3:
     return pin.SE3(pin.utils.rpyToMatrix(0.0, 0.0, yaw), np.asarray(position, dtype=float))
 
 
