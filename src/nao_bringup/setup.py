@@ -27,7 +27,9 @@ setup(
         "console_scripts": [
             "bringup = nao_bringup.bringup:main",
             "teleop_keyboard = nao_bringup.teleop_keyboard:main",
-            "scenario_driver = nao_bringup.scenario_driver:main"
+            "scenario_driver = nao_bringup.scenario_driver:main",
+            "two_hosts = nao_bringup.two_hosts:main",
+            "cmd_vel_publisher = nao_bringup.cmd_vel_publisher:main",
         ],
     },
 )
