@@ -41,6 +41,7 @@ from nao_locomotion.loop.scenarios import SCENARIOS, Scenario, evaluate
 from nao_locomotion.loop.stack_loop import TickRecord
 from nao_locomotion.model import MOTOR_JOINTS, SOLE_FRAMES, load_robot_model
 from nao_ros_common import contact_schedule_msg, qos
+from nao_ros_common.discovery import localhost_by_default
 
 TICK = 0.02  #: s, the control period the records are sampled at
 
@@ -183,6 +184,7 @@ def main(argv: list[str] | None = None) -> int:
     scenario = SCENARIOS[args.scenario].with_seed(args.seed)
     if args.duration:
         scenario = scenario.shortened(args.duration)
+    localhost_by_default()
     rclpy.init(args=ros_args)
     node = ScenarioDriver(scenario)
     try:

@@ -5,7 +5,9 @@ Subscribes ``/state_estimate/odom`` (world → torso, twist in torso axes),
 clamped, rate-limited ``/cmd_vel`` the schedule was made for). ``/joint_states`` is
 read, not spun: DDS keeps its newest sample and a tick takes it (a 100 Hz stream of
 which a tick uses one message would otherwise wake the executor 100 times a second).
-A tick t_k fires when
+A message that fails
+:mod:`nao_ros_common.message_checks` (or a schedule its decoder refuses) is dropped
+with a rate-limited warning, the previous one kept. A tick t_k fires when
 an estimate stamped at or after t_k arrives; it waits (up to ``input_wait`` wall
 seconds) for the joint states and the schedule of its own time, builds
 x = [A(q) v, q], solves and publishes, all stamped t_k:
@@ -46,7 +48,7 @@ from visualization_msgs.msg import MarkerArray
 from nao_locomotion.loop.clock_lag import ClockLag
 from nao_locomotion.loop.mpc_tick import MpcTick, MpcTickParams
 from nao_locomotion.loop.tick_io import BaseEstimate, JointSample, Level, TickInputs, TickOutcome
-from nao_locomotion.model import CORNER_FRAMES, SOLE_FRAMES
+from nao_locomotion.model import CORNER_FRAMES, MOTOR_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig
 from nao_locomotion.parameters import Param, build, param, schema
 from nao_mpc_ros import mpc_messages
@@ -58,6 +60,7 @@ from nao_ros_common.conversions import (
     stamp_to_seconds,
 )
 from nao_ros_common.log_throttle import LogThrottle
+from nao_ros_common.message_checks import joint_state_problem, odometry_problem
 from nao_ros_common.parameters import declare_schema
 from nao_ros_common.polled_topics import PolledTopics
 from nao_ros_common.runner import run_node
@@ -131,6 +134,10 @@ class CentroidalMpcNode(Node):
 
     # ---- inputs ----------------------------------------------------------------------
     def _on_estimate(self, msg: Odometry) -> None:
+        problem = odometry_problem(msg)
+        if problem:
+            self._warn("odom", f"/state_estimate/odom refused: {problem}")
+            return
         t = stamp_to_seconds(msg.header.stamp)
         self._estimate = BaseEstimate(t, *odometry_arrays(msg))
         self._estimate_received = time.monotonic()
@@ -148,6 +155,10 @@ class CentroidalMpcNode(Node):
         if not taken:
             return
         msg = deserialize_message(taken[-1][0], JointState)
+        problem = joint_state_problem(msg, MOTOR_JOINTS)
+        if problem:
+            self._warn("joint_states", f"/joint_states refused: {problem}")
+            return
         positions, velocities = joint_state_maps(msg)
         self._joints = JointSample(stamp_to_seconds(msg.header.stamp), positions, velocities)
         self._joints_received = time.monotonic()
@@ -164,8 +175,10 @@ class CentroidalMpcNode(Node):
 
     def _on_command(self, msg: TwistStamped) -> None:
         c = (msg.twist.linear.x, msg.twist.linear.y, msg.twist.angular.z)
-        if all(np.isfinite(c)):
-            self._command = (*c, stamp_to_seconds(msg.header.stamp))
+        if not all(np.isfinite(c)):
+            self._warn("cmd_vel_filtered", "/gait/cmd_vel_filtered refused: non-finite command")
+            return
+        self._command = (*c, stamp_to_seconds(msg.header.stamp))
 
     # ---- ticks -----------------------------------------------------------------------
     def _inputs(self) -> TickInputs:

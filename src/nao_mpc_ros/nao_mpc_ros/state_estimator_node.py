@@ -23,7 +23,9 @@ it); it also restarts by itself after a sample gap, a clock going back, or a jum
 stance kinematics (the robot was moved, as by the simulator's reset).
 
 No estimate is published from an incomplete or refused sample (non-finite values,
-missing leg joints, a sensor stream gone silent): the node warns, rate-limited, and
+joint states that do not name exactly the 25 motor joints with matching array lengths
+(:func:`~nao_ros_common.message_checks.joint_state_problem`), a sensor stream gone
+silent): the node warns, rate-limited, and
 waits; it never extrapolates. It never reads ground truth.
 """
 
@@ -49,10 +51,12 @@ from nao_locomotion.estimation import (
     SampleSynchronizer,
     StateEstimator,
 )
+from nao_locomotion.model import MOTOR_JOINTS
 from nao_locomotion.parameters import Param, build, param, same_param, schema
 from nao_locomotion.stack_timing import StackTiming
 from nao_ros_common import contacts_msg, qos
 from nao_ros_common.conversions import stamp_to_seconds
+from nao_ros_common.message_checks import joint_state_problem
 from nao_ros_common.parameters import declare_schema
 from nao_ros_common.runner import run_node
 
@@ -132,6 +136,12 @@ class StateEstimatorNode(Node):
         return response
 
     def _on(self, key: str, msg) -> None:
+        if key == "joint_states":
+            problem = joint_state_problem(msg, MOTOR_JOINTS)
+            if problem:
+                self.get_logger().warning(f"/joint_states refused: {problem}",
+                                          throttle_duration_sec=THROTTLE)
+                return
         self._received[key] = time.monotonic()
         for sample in self.sync.add(key, stamp_to_seconds(msg.header.stamp), msg):
             self._process(sample)

@@ -32,6 +32,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 from nao_locomotion.parameters import ParameterError
+from nao_ros_common.discovery import localhost_by_default
 
 #: Exit status of a node refused at start (bad parameters).
 EXIT_BAD_PARAMETERS = 2
@@ -88,9 +89,12 @@ def spin(node: Node) -> None:
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node from ``factory`` and spin it until Ctrl-C or shutdown.
 
-    A :class:`ParameterError` raised while the node starts is logged as one clear
-    message and ends the process with status 2.
+    Discovery stays on this machine unless the environment says otherwise
+    (:func:`~nao_ros_common.discovery.localhost_by_default`). A :class:`ParameterError`
+    raised while the node starts is logged as one clear message and ends the process with
+    status 2.
     """
+    localhost_by_default()
     rclpy.init(args=args if args is not None else sys.argv,
                signal_handler_options=SignalHandlerOptions.NO)
     node = None

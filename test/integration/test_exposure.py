@@ -1,0 +1,78 @@
+"""Exposure: with the defaults, a process on another host cannot see or command the stack.
+
+Two network namespaces joined by a veth: ``robot`` runs the gait scheduler with the
+stack's default environment (no discovery variable: the node's own default, LOCALHOST)
+and a local observer of its filtered command; ``outside`` runs an intruder that knows
+the robot's address (``ROS_STATIC_PEERS``), discovers over the subnet and publishes
+``/cmd_vel`` at 0.1 m/s — the strongest setting ROS gives it. Shared memory is off for
+the intruder (a remote host has none). The control case, the gait scheduler on
+``SUBNET``, shows the same intruder does see and command it, so the test can fail.
+Needs root; skipped with the reason otherwise.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+from nao_bringup.netns import Hosts, Link, netns_unavailable_reason
+from nao_ros_common.discovery import RANGE_VARIABLE
+
+pytestmark = [pytest.mark.integration]
+
+REASON = netns_unavailable_reason()
+PROBE = pathlib.Path(__file__).with_name("exposure_probe.py")
+WORKSPACE = pathlib.Path(__file__).resolve().parents[2]
+ROBOT_ADDR, OUTSIDE_ADDR = "10.78.0.1", "10.78.0.2"
+PROBE_SECONDS = 6.0
+
+
+def gait_scheduler_argv() -> list[str]:
+    exe = WORKSPACE / "install" / "nao_mpc_ros" / "lib" / "nao_mpc_ros" / "gait_scheduler"
+    return [str(exe), "--ros-args", "--params-file",
+            str(WORKSPACE / "config" / "gait_scheduler.yaml"), "--params-file",
+            str(WORKSPACE / "config" / "stack_timing.yaml"),
+            "-p", "use_measured_contact:=false"]
+
+
+@pytest.mark.skipif(bool(REASON), reason=REASON or "namespaces available")
+@pytest.mark.parametrize("stack_range", [None, "SUBNET"], ids=["default", "subnet-control"])
+def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
+    tag = f"{os.getpid()}-{'d' if stack_range is None else 's'}"
+    robot, outside = f"exp-robot-{tag}", f"exp-outside-{tag}"
+    stack_env = {k: v for k, v in os.environ.items() if k != RANGE_VARIABLE}
+    if stack_range is not None:
+        stack_env[RANGE_VARIABLE] = stack_range
+    intruder_env = {**os.environ, RANGE_VARIABLE: "SUBNET", "ROS_STATIC_PEERS": ROBOT_ADDR,
+                    "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
+    with Hosts([robot, outside]) as hosts:
+        hosts.connect(Link(robot, "veth-r", ROBOT_ADDR, outside, "veth-o", OUTSIDE_ADDR))
+        log = open(tmp_path / "gait_scheduler.log", "wb")  # noqa: SIM115
+        gait = hosts.popen(robot, gait_scheduler_argv(), stack_env, stdout=log, stderr=log)
+        probes = {
+            name: hosts.popen(ns, [sys.executable, str(PROBE), name, str(PROBE_SECONDS)], env,
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            for name, ns, env in (("observer", robot, os.environ),
+                                  ("intruder", outside, intruder_env))}
+        seen = {}
+        for name, proc in probes.items():
+            out = proc.communicate(timeout=PROBE_SECONDS + 60)[0].decode(errors="replace")
+            seen[name] = json.loads(out.strip().splitlines()[-1])
+        assert gait.poll() is None, (tmp_path / "gait_scheduler.log").read_text()
+        log.close()
+    intruder, observer = seen["intruder"], seen["observer"]
+    # The stack works locally in both cases: the observer gets its filtered command.
+    assert observer["received"] > 20, observer
+    assert "gait_scheduler" in observer["nodes"], observer
+    if stack_range is None:
+        assert "gait_scheduler" not in intruder["nodes"], intruder
+        assert "/gait/cmd_vel_filtered" not in intruder["topics"], intruder
+        assert observer["largest_vx"] == 0.0, observer
+    else:
+        assert "gait_scheduler" in intruder["nodes"], intruder
+        assert observer["largest_vx"] > 0.0, observer
