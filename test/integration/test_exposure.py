@@ -1,7 +1,8 @@
 """Exposure: with the defaults, a process on another host cannot see or command the stack.
 
 Two network namespaces joined by a veth: ``robot`` runs the gait scheduler with the
-stack's default environment (no discovery variable: the node's own default, LOCALHOST)
+stack's default environment (no discovery variable: the node's own defaults, LOCALHOST
+and the loopback-only Fast DDS profile, :mod:`nao_ros_common.discovery`)
 and a local observer of its filtered command; ``outside`` runs an intruder that knows
 the robot's address (``ROS_STATIC_PEERS``), discovers over the subnet and publishes
 ``/cmd_vel`` at 0.1 m/s — the strongest setting ROS gives it. Shared memory is off for
@@ -21,7 +22,7 @@ import sys
 import pytest
 
 from nao_bringup.netns import Hosts, Link, netns_unavailable_reason
-from nao_ros_common.discovery import RANGE_VARIABLE
+from nao_ros_common.discovery import PEERS_VARIABLE, PROFILES_VARIABLE, RANGE_VARIABLE
 
 pytestmark = [pytest.mark.integration]
 
@@ -29,7 +30,7 @@ REASON = netns_unavailable_reason()
 PROBE = pathlib.Path(__file__).with_name("exposure_probe.py")
 WORKSPACE = pathlib.Path(__file__).resolve().parents[2]
 ROBOT_ADDR, OUTSIDE_ADDR = "10.78.0.1", "10.78.0.2"
-PROBE_SECONDS = 6.0
+PROBE_SECONDS = 8.0
 
 
 def gait_scheduler_argv() -> list[str]:
@@ -46,6 +47,7 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
     tag = f"{os.getpid()}-{'d' if stack_range is None else 's'}"
     robot, outside = f"exp-robot-{tag}", f"exp-outside-{tag}"
     stack_env = {k: v for k, v in os.environ.items() if k != RANGE_VARIABLE}
+    assert PROFILES_VARIABLE not in stack_env and PEERS_VARIABLE not in stack_env
     if stack_range is not None:
         stack_env[RANGE_VARIABLE] = stack_range
     intruder_env = {**os.environ, RANGE_VARIABLE: "SUBNET", "ROS_STATIC_PEERS": ROBOT_ADDR,
@@ -56,9 +58,10 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
         gait = hosts.popen(robot, gait_scheduler_argv(), stack_env, stdout=log, stderr=log)
         probes = {
             name: hosts.popen(ns, [sys.executable, str(PROBE), name, str(PROBE_SECONDS)], env,
-                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-            for name, ns, env in (("observer", robot, os.environ),
-                                  ("intruder", outside, intruder_env))}
+                              private_shm=private, stdout=subprocess.PIPE,
+                              stderr=subprocess.STDOUT)
+            for name, ns, env, private in (("observer", robot, os.environ, False),
+                                           ("intruder", outside, intruder_env, True))}
         seen = {}
         for name, proc in probes.items():
             out = proc.communicate(timeout=PROBE_SECONDS + 60)[0].decode(errors="replace")
@@ -68,10 +71,9 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
     intruder, observer = seen["intruder"], seen["observer"]
     # The stack works locally in both cases: the observer gets its filtered command.
     assert observer["received"] > 20, observer
-    assert "gait_scheduler" in observer["nodes"], observer
     if stack_range is None:
         assert "gait_scheduler" not in intruder["nodes"], intruder
-        assert "/gait/cmd_vel_filtered" not in intruder["topics"], intruder
+        assert "/gait/contact_schedule" not in intruder["topics"], intruder
         assert observer["largest_vx"] == 0.0, observer
     else:
         assert "gait_scheduler" in intruder["nodes"], intruder

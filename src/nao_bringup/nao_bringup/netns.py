@@ -106,10 +106,15 @@ class Hosts:
         """Bring the ``a`` end of ``link`` up or down (the peer loses its carrier too)."""
         self.run(link.ns_a, ["ip", "link", "set", link.dev_a, "up" if up else "down"])
 
-    def popen(self, ns: str, argv: list[str], env: dict[str, str], **kwargs
-              ) -> subprocess.Popen:
+    def popen(self, ns: str, argv: list[str], env: dict[str, str], private_shm: bool = False,
+              **kwargs) -> subprocess.Popen:
         """Start ``argv`` in ``ns`` with ``env`` (the whole environment), in its own
-        process group; :meth:`close` stops it if it still runs."""
+        process group; :meth:`close` stops it if it still runs. ``private_shm``: in a
+        mount namespace of its own with an empty ``/dev/shm``, as on another machine
+        (Fast DDS's shared-memory transport then cannot reach past the namespace)."""
+        if private_shm:
+            argv = ["unshare", "--mount", "--propagation", "private", "sh", "-c",
+                    'mount -t tmpfs -o size=256m tmpfs /dev/shm && exec "$@"', "sh", *argv]
         proc = subprocess.Popen(["ip", "netns", "exec", ns, *argv], env=env,
                                 start_new_session=True, **kwargs)
         self.processes.append(proc)
