@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
@@ -60,6 +61,8 @@ class GaitNodeParams:
 
 NODE_SCHEMA: tuple[Param, ...] = schema(CommandFilterParams, GaitParams, GaitNodeParams)
 THROTTLE = 2.0
+LATEST_COMMAND = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                            history=HistoryPolicy.KEEP_LAST)
 
 
 class GaitSchedulerNode(Node):
@@ -73,7 +76,9 @@ class GaitSchedulerNode(Node):
                                                   qos.COMMAND)
         self.command_pub = self.create_publisher(TwistStamped, "/gait/cmd_vel_filtered",
                                                  qos.COMMAND)
-        self.create_subscription(Twist, "/cmd_vel", self._on_cmd_vel, qos.COMMAND)
+        # Only the newest request counts: a flood of /cmd_vel then costs one take per
+        # wake-up instead of a callback per message, and cannot starve the ticks.
+        self.create_subscription(Twist, "/cmd_vel", self._on_cmd_vel, LATEST_COMMAND)
         if self.params["use_measured_contact"]:
             self.create_subscription(JointState, "/state_estimate/contacts",
                                      self._on_contacts, qos.SENSOR)

@@ -8,7 +8,9 @@ steady wall clock): ``/clock``, ``/joint_states`` (25 motors: rad, rad/s, N·m),
 ``/sim/fallen`` (transient local, on change) and ``/robot_description`` (transient
 local, the URDF). Subscribes ``/mpc/joint_trajectory``, ``/mpc/l_foot/wrench_cmd``,
 ``/mpc/r_foot/wrench_cmd`` (the low level's commands) and ``/sim/external_wrench``
-(world frame, at the torso, for ``push_duration``). Service ``~/reset``
+(world frame, at the torso, for ``push_duration``; at most ``MAX_PUSH_FORCE``). Plans
+stamped beyond the clock + ``PLAN_STAMP_AHEAD`` or ending before it are refused. Service
+``~/reset``
 (std_srvs/Trigger): standing pose again, sim time continues.
 
 Pacing (the ROS-free :class:`~nao_locomotion.sim.pacer.Pacer` decides, this node runs
@@ -30,6 +32,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -64,6 +67,14 @@ THROTTLE = 2.0
 SLICE = 0.02
 #: Sim-time period of /sim/motor_temperature (s): temperatures change over seconds.
 TEMPERATURE_PERIOD = 0.1
+#: A plan is stamped with the state it answers, which this node published: one stamped
+#: further ahead of the clock than this (s) is garbage, and, queued as a future plan,
+#: would make every later plan "older than the current one".
+PLAN_STAMP_AHEAD = 1.0
+#: Largest external wrench taken (N, N·m): ten times NAO's weight, far beyond any push
+#: it can survive; more is a typo or an attack, and blows up the physics.
+MAX_PUSH_FORCE = 500.0
+MAX_PUSH_TORQUE = 50.0
 
 
 def stamp_ns(stamp) -> int:
@@ -240,6 +251,15 @@ class MujocoSimNode(Node):
     def _on_plan(self, msg: JointTrajectory) -> None:
         stamp = stamp_ns(msg.header.stamp)
         times = [duration_to_seconds(pt.time_from_start) for pt in msg.points]
+        t0, now = stamp_to_seconds(msg.header.stamp), self.sim.time
+        problem = ""
+        if t0 > now + PLAN_STAMP_AHEAD:
+            problem = f"stamped {t0:.3f} s, beyond the clock ({now:.3f} s) + {PLAN_STAMP_AHEAD} s"
+        elif times and t0 + max(times) < now:
+            problem = f"it ended at {t0 + max(times):.3f} s, before the clock ({now:.3f} s)"
+        if problem:
+            self.get_logger().warning(f"plan refused: {problem}", throttle_duration_sec=THROTTLE)
+            return
         try:
             warnings = self.sim.controller.accept_plan(
                 stamp_to_seconds(msg.header.stamp), list(msg.joint_names), times,
@@ -279,7 +299,12 @@ class MujocoSimNode(Node):
             return
         f, t = msg.wrench.force, msg.wrench.torque
         try:
-            self.sim.apply_push([f.x, f.y, f.z], [t.x, t.y, t.z])
+            force, torque = np.array([f.x, f.y, f.z]), np.array([t.x, t.y, t.z])
+            if np.linalg.norm(force) > MAX_PUSH_FORCE or np.linalg.norm(torque) > MAX_PUSH_TORQUE:
+                raise ValueError(f"|force| {np.linalg.norm(force):.3g} N or |torque| "
+                                 f"{np.linalg.norm(torque):.3g} N·m beyond {MAX_PUSH_FORCE} N, "
+                                 f"{MAX_PUSH_TORQUE} N·m")
+            self.sim.apply_push(force, torque)
         except ValueError as exc:
             self.get_logger().warning(f"external wrench refused: {exc}",
                                       throttle_duration_sec=THROTTLE)
