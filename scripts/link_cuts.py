@@ -136,13 +136,15 @@ def analyse(out_dir: pathlib.Path) -> dict:
     return row
 
 
-def run_case(out: pathlib.Path, motion: str, cut: float) -> dict:
+def run_case(out: pathlib.Path, motion: str, cut: float,
+             configs: pathlib.Path | None = None) -> dict:
     case = out / f"{motion}_{cut:g}s"
     if case.exists():
         raise SystemExit(f"{case} exists: give a new OUT")
     load = os.getloadavg()[0]
     opts = Options(case, duration=CUT_AT + cut + AFTER, cuts=((CUT_AT, cut),),
-                   vx=SPEED if motion == "walk" else 0.0, walk_after=WALK_AFTER)
+                   vx=SPEED if motion == "walk" else 0.0, walk_after=WALK_AFTER,
+                   **({"configs": configs} if configs else {}))
     record = TwoHosts(opts).run()
     if record.error or record.control_start_ns is None or not record.cuts_ns:
         return {"case": case.name, "error": record.error or "no cut made"}
@@ -178,13 +180,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("out", type=pathlib.Path, help="directory for the runs")
     parser.add_argument("--cases", nargs="*", default=None, metavar="MOTION:CUT",
                         help="e.g. stand:0.1 walk:3 (default: stand and walk x 0.1, 0.5, 3)")
+    parser.add_argument("--config-dir", type=pathlib.Path, default=None,
+                        help="the nodes' YAML directory (default: config/)")
     args = parser.parse_args(argv)
     cases = ([(c.split(":")[0], float(c.split(":")[1])) for c in args.cases] if args.cases
              else [(m, c) for m in ("stand", "walk") for c in CUTS])
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
     for motion, cut in cases:
-        row = run_case(args.out, motion, cut)
+        row = run_case(args.out, motion, cut, args.config_dir)
         print(json.dumps(row), flush=True)
         rows.append(row)
     (args.out / "link_cuts.json").write_text(json.dumps(rows, indent=1))
