@@ -20,6 +20,7 @@ import subprocess
 import sys
 
 import pytest
+from conftest import wait_for
 
 from nao_bringup.netns import Hosts, Link, netns_unavailable_reason
 from nao_ros_common.discovery import PEERS_VARIABLE, PROFILES_VARIABLE, RANGE_VARIABLE
@@ -56,6 +57,9 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
         hosts.connect(Link(robot, "veth-r", ROBOT_ADDR, outside, "veth-o", OUTSIDE_ADDR))
         log = open(tmp_path / "gait_scheduler.log", "wb")  # noqa: SIM115
         gait = hosts.popen(robot, gait_scheduler_argv(), stack_env, stdout=log, stderr=log)
+        # The probes start once the node runs: their 8 s are all discovery time.
+        assert wait_for(lambda: "gait: swing" in (tmp_path / "gait_scheduler.log").read_text(),
+                        60.0)
         probes = {
             name: hosts.popen(ns, [sys.executable, str(PROBE), name, str(PROBE_SECONDS)], env,
                               private_shm=private, stdout=subprocess.PIPE,

@@ -51,7 +51,8 @@ def nodes(tmp_path_factory):
     log_dir = tmp_path_factory.mktemp("bad_input")
     started = {
         "state_estimator": NodeProcess("nao_mpc_ros", "state_estimator",
-                                       ["--ros-args", *DEEP_QUEUE], log_dir),
+                                       ["--ros-args", *DEEP_QUEUE, "-p",
+                                        "publish_every_sample:=true"], log_dir),
         "centroidal_mpc": NodeProcess("nao_mpc_ros", "centroidal_mpc", [
             "--ros-args", "--params-file", str(CONFIG_DIR / "centroidal_mpc.yaml"),
             "--params-file", TIMING], log_dir),

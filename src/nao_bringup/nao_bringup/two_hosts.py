@@ -40,7 +40,14 @@ from ament_index_python.packages import get_package_prefix
 
 from nao_bringup.cmd_vel_publisher import TOOK_OVER
 from nao_bringup.netns import Hosts, Link
-from nao_bringup.stack_layout import NodeLaunch, Pacing, recorder_node, ros_args, stack_nodes
+from nao_bringup.stack_layout import (
+    NodeLaunch,
+    Pacing,
+    imu_measures_yaw,
+    recorder_node,
+    ros_args,
+    stack_nodes,
+)
 
 ROBOT, OFFBOARD = "robot", "offboard"
 ROBOT_ADDR, OFFBOARD_ADDR = "10.77.0.1", "10.77.0.2"
@@ -154,7 +161,8 @@ class TwoHosts:
         (opts.out_dir / "logs").mkdir(parents=True, exist_ok=True)
         robot_env = dds_env(OFFBOARD_ADDR, udp_only=False)
         offboard_env = dds_env(ROBOT_ADDR, udp_only=True)
-        nodes = {n.executable: n for n in stack_nodes(Pacing())}
+        nodes = {n.executable: n
+                 for n in stack_nodes(Pacing(), imu_yaw=imu_measures_yaw(opts.configs))}
         hosts = Hosts([opts.robot, opts.offboard])
         try:
             link = hosts.connect(Link(opts.robot, "veth-robot", ROBOT_ADDR,
