@@ -8,6 +8,7 @@ the robot's address (``ROS_STATIC_PEERS``), discovers over the subnet and publis
 ``/cmd_vel`` at 0.1 m/s — the strongest setting ROS gives it. Shared memory is off for
 the intruder (a remote host has none). The control case, the gait scheduler on
 ``SUBNET``, shows the same intruder does see and command it, so the test can fail.
+The intruder has a ``/dev/shm`` of its own, so only the network joins it to the robot.
 Needs root; skipped with the reason otherwise.
 """
 
@@ -31,7 +32,7 @@ REASON = netns_unavailable_reason()
 PROBE = pathlib.Path(__file__).with_name("exposure_probe.py")
 WORKSPACE = pathlib.Path(__file__).resolve().parents[2]
 ROBOT_ADDR, OUTSIDE_ADDR = "10.78.0.1", "10.78.0.2"
-PROBE_SECONDS = 8.0
+PROBE_SECONDS = 12.0
 
 
 def gait_scheduler_argv() -> list[str]:
@@ -57,7 +58,7 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
         hosts.connect(Link(robot, "veth-r", ROBOT_ADDR, outside, "veth-o", OUTSIDE_ADDR))
         log = open(tmp_path / "gait_scheduler.log", "wb")  # noqa: SIM115
         gait = hosts.popen(robot, gait_scheduler_argv(), stack_env, stdout=log, stderr=log)
-        # The probes start once the node runs: their 8 s are all discovery time.
+        # The probes start once the node runs: their 12 s are all discovery time.
         assert wait_for(lambda: "gait: swing" in (tmp_path / "gait_scheduler.log").read_text(),
                         60.0)
         probes = {

@@ -42,7 +42,7 @@ def test_plans_stamped_far_away_and_huge_pushes_are_refused(start_node, controll
     assert "watchdog" not in sim.output(), sim.output()
     time.sleep(2.1)  # rclpy's throttle: one line per call site per 2 s
     controller.plan_pub.publish(standing_plan(seconds_to_stamp(0.0)))
-    assert wait_for(lambda: "before the clock" in sim.output(), 10.0), sim.output()
+    assert wait_for(lambda: "s before the clock" in sim.output(), 10.0), sim.output()
     push = WrenchStamped()
     push.header.frame_id = "world"
     push.wrench.force.x = 1e6

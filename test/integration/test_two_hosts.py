@@ -44,9 +44,12 @@ def test_two_hosts_talk_across_and_clean_up_on_ctrl_c(tmp_path):
     tag = f"{os.getpid()}"
     robot, offboard = f"robot-{tag}", f"offboard-{tag}"
     out = tmp_path / "run"
+    # A domain id of its own: the robot side's shared memory reaches this machine's other
+    # processes on the same domain.
+    env = {**os.environ, "ROS_DOMAIN_ID": str(101 + os.getpid() % 100)}
     proc = subprocess.Popen(["two_hosts", str(out), "--duration", "120", "--robot", robot,
                              "--offboard", offboard], stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, start_new_session=True)
+                            stderr=subprocess.STDOUT, start_new_session=True, env=env)
     try:
         took_over = out / "logs" / "cmd_vel_publisher.log"
         assert wait_for(lambda: took_over.exists() and "took over" in took_over.read_text(),
@@ -55,12 +58,10 @@ def test_two_hosts_talk_across_and_clean_up_on_ctrl_c(tmp_path):
         assert wait_for(lambda: (out / "bag" / "bag_0.mcap").exists(), 10.0)
         # Plans cross offboard -> robot for a while before the stop.
         wait_for(lambda: False, 2.0)
-        os.killpg(proc.pid, signal.SIGINT)
-        output = proc.communicate(timeout=60)[0].decode(errors="replace")
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
+        # Ctrl-C, also when an assert failed: two_hosts cleans up after itself.
+        os.killpg(proc.pid, signal.SIGINT)
+        output = proc.communicate(timeout=120)[0].decode(errors="replace")
     record = json.loads((out / "run.json").read_text())
     assert record["error"] == "KeyboardInterrupt", output
     assert record["control_start_ns"] is not None

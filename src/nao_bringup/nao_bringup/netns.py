@@ -18,6 +18,7 @@ import os
 import shutil
 import signal
 import subprocess
+import time
 from dataclasses import dataclass
 
 #: Seconds a process gets to exit after SIGINT before SIGKILL.
@@ -120,23 +121,29 @@ class Hosts:
         self.processes.append(proc)
         return proc
 
-    def stop(self, proc: subprocess.Popen, grace: float = STOP_GRACE) -> int:
-        """SIGINT to the process group, SIGKILL after ``grace`` s; its exit status."""
+    def stop(self, procs: list[subprocess.Popen], grace: float = STOP_GRACE) -> list[int]:
+        """SIGINT to each process group together, SIGKILL to those still running after
+        ``grace`` s; their exit statuses."""
         for sig in (signal.SIGINT, signal.SIGKILL):
-            if proc.poll() is not None:
-                break
-            with contextlib.suppress(ProcessLookupError):
-                os.killpg(proc.pid, sig)
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                proc.wait(grace)
-        return proc.wait()
+            for proc in procs:
+                if proc.poll() is None:
+                    with contextlib.suppress(ProcessLookupError):
+                        os.killpg(proc.pid, sig)
+            end = time.monotonic() + grace
+            for proc in procs:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    proc.wait(max(0.0, end - time.monotonic()))
+        return [proc.wait() for proc in procs]
 
     def close(self) -> None:
-        """Stop every process still running (newest first), delete the namespaces."""
-        for proc in reversed(self.processes):
-            self.stop(proc)
+        """Stop every process still running, kill whatever else runs in the namespaces
+        (``ip netns pids``: grandchildren, orphans), delete the namespaces."""
+        self.stop(list(reversed(self.processes)))
         self.processes.clear()
         for name in reversed(self.names):
+            for pid in ip("netns", "pids", name, check=False).stdout.split():
+                with contextlib.suppress(ProcessLookupError, ValueError):
+                    os.kill(int(pid), signal.SIGKILL)
             ip("netns", "del", name, check=False)
         self.names.clear()
         self.links.clear()

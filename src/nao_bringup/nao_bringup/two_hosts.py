@@ -11,9 +11,12 @@ node-by-node start). Discovery is limited to those two addresses: every process 
 :mod:`nao_ros_common.discovery`) and ``ROS_STATIC_PEERS`` = the other host's address,
 the Jazzy way (rcl hands both to rmw_fastrtps: no multicast, unicast discovery to
 loopback and to the listed peer only). The offboard processes use Fast DDS's UDPv4
-transport alone (``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``): on one machine its shared-memory
-transport would otherwise carry the data past the veth, which two real hosts cannot do.
-The robot's own processes keep shared memory among themselves, as on the robot.
+transport alone (``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``): on one machine Fast DDS's
+shared-memory transport would otherwise carry data past the veth, which two real hosts
+cannot do. The robot's own processes keep shared memory among themselves, as on the
+robot (a private ``/dev/shm`` per process would cut them off from each other: Fast DDS
+sends to a same-host peer by shared memory only). Shared memory also reaches other runs
+on this machine with the same ``ROS_DOMAIN_ID``: give a run its own.
 
 ``--cut AT:FOR`` takes the link down AT s (wall) after the controller took over, for FOR
 s (``ip link set down``, both ends lose carrier), any number of times. Everything stops
@@ -197,9 +200,11 @@ class TwoHosts:
         except (RuntimeError, KeyboardInterrupt) as exc:
             self.record.error = str(exc) or type(exc).__name__
         finally:
-            for name in STOP_ORDER:
-                if name in self.procs:
-                    self.record.exit_codes[name] = hosts.stop(self.procs[name])
+            # The world first (nothing falls after the run), the recorder last.
+            for group in (("mujoco_sim",), STOP_ORDER[1:-1], ("recorder",)):
+                names = [n for n in group if n in self.procs]
+                codes = hosts.stop([self.procs[n] for n in names])
+                self.record.exit_codes.update(zip(names, codes, strict=True))
             hosts.close()
         (opts.out_dir / "run.json").write_text(json.dumps(asdict(self.record), indent=1))
         return self.record

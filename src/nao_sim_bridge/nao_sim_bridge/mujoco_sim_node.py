@@ -9,7 +9,8 @@ steady wall clock): ``/clock``, ``/joint_states`` (25 motors: rad, rad/s, N·m),
 local, the URDF). Subscribes ``/mpc/joint_trajectory``, ``/mpc/l_foot/wrench_cmd``,
 ``/mpc/r_foot/wrench_cmd`` (the low level's commands) and ``/sim/external_wrench``
 (world frame, at the torso, for ``push_duration``; at most ``MAX_PUSH_FORCE``). Plans
-stamped beyond the clock + ``PLAN_STAMP_AHEAD`` or ending before it are refused. Service
+stamped more than ``PLAN_STAMP_AHEAD`` after or ``PLAN_STAMP_BEHIND`` before the clock
+are refused. Service
 ``~/reset``
 (std_srvs/Trigger): standing pose again, sim time continues.
 
@@ -69,8 +70,10 @@ SLICE = 0.02
 TEMPERATURE_PERIOD = 0.1
 #: A plan is stamped with the state it answers, which this node published: one stamped
 #: further ahead of the clock than this (s) is garbage, and, queued as a future plan,
-#: would make every later plan "older than the current one".
+#: would make every later plan "older than the current one"; one stamped further back
+#: answers a state long gone (a controller that lost its inputs, a replayed message).
 PLAN_STAMP_AHEAD = 1.0
+PLAN_STAMP_BEHIND = 1.0
 #: Largest external wrench taken (N, N·m): ten times NAO's weight, far beyond any push
 #: it can survive; more is a typo or an attack, and blows up the physics.
 MAX_PUSH_FORCE = 500.0
@@ -255,8 +258,9 @@ class MujocoSimNode(Node):
         problem = ""
         if t0 > now + PLAN_STAMP_AHEAD:
             problem = f"stamped {t0:.3f} s, beyond the clock ({now:.3f} s) + {PLAN_STAMP_AHEAD} s"
-        elif times and t0 + max(times) < now:
-            problem = f"it ended at {t0 + max(times):.3f} s, before the clock ({now:.3f} s)"
+        elif t0 < now - PLAN_STAMP_BEHIND:
+            problem = (f"stamped {t0:.3f} s, more than {PLAN_STAMP_BEHIND} s before the clock "
+                       f"({now:.3f} s)")
         if problem:
             self.get_logger().warning(f"plan refused: {problem}", throttle_duration_sec=THROTTLE)
             return
