@@ -13,7 +13,10 @@ the Jazzy way (rcl hands both to rmw_fastrtps: no multicast, unicast discovery t
 loopback and to the listed peer only). The offboard processes use Fast DDS's UDPv4
 transport alone (``FASTDDS_BUILTIN_TRANSPORTS=UDPv4``): on one machine Fast DDS's
 shared-memory transport would otherwise carry data past the veth, which two real hosts
-cannot do. The robot's own processes keep shared memory among themselves, as on the
+cannot do. Every process also gets ``two_hosts_fastdds.xml`` (unless
+``FASTRTPS_DEFAULT_PROFILES_FILE`` is set): reliable writers' heartbeat every 50 ms, so
+that a reader resumes within a heartbeat of the link's return rather than Fast DDS's 3 s.
+The robot's own processes keep shared memory among themselves, as on the
 robot (a private ``/dev/shm`` per process would cut them off from each other: Fast DDS
 sends to a same-host peer by shared memory only). Shared memory also reaches other runs
 on this machine with the same ``ROS_DOMAIN_ID``: give a run its own.
@@ -58,6 +61,8 @@ ROBOT_NODES = ("mujoco_sim", "state_estimator")
 #: Stop order: the world first, the recorder last so it sees everything.
 STOP_ORDER = ("mujoco_sim", "cmd_vel_publisher", "centroidal_mpc", "gait_scheduler",
               "state_estimator", "recorder")
+#: Fast DDS profile of every process: reliable writers' heartbeat every 50 ms.
+FASTDDS_PROFILE = pathlib.Path(__file__).with_name("two_hosts_fastdds.xml")
 #: Wall seconds given to the recorder to subscribe before the controller starts.
 RECORDER_HEAD_START = 3.0
 
@@ -68,8 +73,8 @@ def workspace_config_dir() -> pathlib.Path:
 
 def dds_env(peer: str, udp_only: bool) -> dict[str, str]:
     """The environment of a process on a host whose one DDS peer is ``peer``."""
-    env = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
-           "ROS_STATIC_PEERS": peer}
+    env = {"FASTRTPS_DEFAULT_PROFILES_FILE": str(FASTDDS_PROFILE), **os.environ,
+           "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST", "ROS_STATIC_PEERS": peer}
     if udp_only:
         env["FASTDDS_BUILTIN_TRANSPORTS"] = "UDPv4"
     return env
