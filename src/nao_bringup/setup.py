@@ -8,6 +8,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
+    package_data={PACKAGE: ["two_hosts_fastdds.xml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
@@ -27,7 +28,9 @@ setup(
         "console_scripts": [
             "bringup = nao_bringup.bringup:main",
             "teleop_keyboard = nao_bringup.teleop_keyboard:main",
-            "scenario_driver = nao_bringup.scenario_driver:main"
+            "scenario_driver = nao_bringup.scenario_driver:main",
+            "two_hosts = nao_bringup.two_hosts:main",
+            "cmd_vel_publisher = nao_bringup.cmd_vel_publisher:main",
         ],
     },
 )
