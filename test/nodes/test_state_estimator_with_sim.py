@@ -33,10 +33,13 @@ def test_estimate_follows_ground_truth_of_the_simulated_robot(start_node):
         probe.subscribe(Odometry, "/state_estimate/odom", qos.SENSOR)
         probe.subscribe(Odometry, "/sim/ground_truth/odom", qos.SENSOR)
         push = probe.publisher(WrenchStamped, "/sim/external_wrench", qos.COMMAND)
+        # Every sample compared, on the ideal sensors the 1 cm/s bound was set for (the
+        # nao profile's estimator figures: docs/simulator.md).
         est = start_node("nao_mpc_ros", "state_estimator", "--ros-args", "--params-file",
-                         str(CONFIG_DIR / "state_estimator.yaml"), "-p", "use_sim_time:=true")
+                         str(CONFIG_DIR / "state_estimator.yaml"), "-p", "use_sim_time:=true",
+                         "-p", "publish_every_sample:=true")
         sim = start_node("nao_sim_bridge", "mujoco_sim", "--ros-args", "-p",
-                         "real_time_factor:=1.0")
+                         "real_time_factor:=1.0", "-p", "profile:=ideal")
         assert wait_for(lambda: len(probe.messages("/state_estimate/odom")) > 200, 60.0), \
             est.output() + sim.output()
         assert wait_for(lambda: push.get_subscription_count() > 0, 10.0)
