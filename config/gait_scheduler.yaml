@@ -3,8 +3,8 @@
 # are checked at start. control_period, horizon_nodes, horizon_dt: config/stack_timing.yaml.
 gait_scheduler:
   ros__parameters:
-    # largest forward speed vx (the fastest walk that survives 20 s, docs/walking.md) [m/s]
-    max_forward_speed: 0.25
+    # largest forward speed vx (the fastest walk without a fall on five start phases on the shipped nao profile, docs/simulator.md) [m/s]
+    max_forward_speed: 0.2
     # largest backward speed -vx [m/s]
     max_backward_speed: 0.15
     # largest sideways speed |vy| [m/s]
