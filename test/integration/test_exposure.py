@@ -23,7 +23,7 @@ import sys
 import pytest
 from conftest import wait_for
 
-from nao_bringup.netns import Hosts, Link, netns_unavailable_reason
+from nao_bringup.netns import Hosts, Link, existing_namespaces, netns_unavailable_reason
 from nao_ros_common.discovery import PEERS_VARIABLE, PROFILES_VARIABLE, RANGE_VARIABLE
 
 pytestmark = [pytest.mark.integration]
@@ -73,6 +73,7 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
             seen[name] = json.loads(out.strip().splitlines()[-1])
         assert gait.poll() is None, (tmp_path / "gait_scheduler.log").read_text()
         log.close()
+    assert not {robot, outside} & existing_namespaces()
     intruder, observer = seen["intruder"], seen["observer"]
     # The stack works locally in both cases: the observer gets its filtered command.
     assert observer["received"] > 20, observer

@@ -144,7 +144,12 @@ class Hosts:
             for pid in ip("netns", "pids", name, check=False).stdout.split():
                 with contextlib.suppress(ProcessLookupError, ValueError):
                     os.kill(int(pid), signal.SIGKILL)
-            ip("netns", "del", name, check=False)
+            # A namespace whose last processes are still exiting can refuse for a moment.
+            for _ in range(50):
+                if ip("netns", "del", name, check=False).returncode == 0 \
+                        or name not in existing_namespaces():
+                    break
+                time.sleep(0.1)
         self.names.clear()
         self.links.clear()
 

@@ -17,8 +17,8 @@ cannot do. Every process also gets ``two_hosts_fastdds.xml`` (unless
 ``FASTRTPS_DEFAULT_PROFILES_FILE`` is set): reliable writers' heartbeat every 50 ms, so
 that a reader resumes within a heartbeat of the link's return rather than Fast DDS's 3 s.
 The robot's own processes keep shared memory among themselves, as on the
-robot (a private ``/dev/shm`` per process would cut them off from each other: Fast DDS
-sends to a same-host peer by shared memory only). Shared memory also reaches other runs
+robot (measured: with a private ``/dev/shm`` per process the robot's nodes no longer
+heard each other). Shared memory also reaches other runs
 on this machine with the same ``ROS_DOMAIN_ID``: give a run its own.
 
 ``--cut AT:FOR`` takes the link down AT s (wall) after the controller took over, for FOR
