@@ -10,8 +10,8 @@ run goes on ``AFTER`` s after the link came back. The bag, read with the indepen
 * outcome: fell or not (``/sim/fallen``, the simulator's ground truth), lowest true
   torso height;
 * time to safe state: from the link going down to the simulator's low level reporting
-  its onboard fallback on ``/rosout`` (today: ``watchdog: ... holding the last
-  posture``; patterns in ``SAFE``);
+  its onboard fallback on ``/rosout`` (``watchdog: ...``; patterns in ``SAFE``), and to
+  its fallback posture reached (``REACHED``);
 * time to resume: from the link coming back to the first plan the robot receives, and
   to the low level leaving its fallback (``RESUMED``); walking cases also give the true
   forward speed over the last 3 s;
@@ -53,6 +53,7 @@ ROBOT_TOPICS = {"/clock": 0.01, "/joint_states": 0.01, "/imu": 0.01, "/l_foot/wr
 STAMPED = ("/joint_states", "/imu", "/l_foot/wrench", "/r_foot/wrench",
            "/sim/ground_truth/odom")
 SAFE = re.compile(r"watchdog|fallback|onboard|safe")
+REACHED = re.compile(r"posture reached")
 RESUMED = re.compile(r"leaving hold|valid plan again|resum")
 
 
@@ -103,6 +104,7 @@ def analyse(out_dir: pathlib.Path) -> dict:
                 for _, _, m in topics.get("/rosout", []) if m.name == "mujoco_sim"]
     safe = [t for t, text in sim_logs if t >= down and SAFE.search(text)]
     left = [t for t, text in sim_logs if t >= up and RESUMED.search(text)]
+    reached = [t for t, text in sim_logs if t >= down and REACHED.search(text)]
     plans = [t for t, _, _ in topics.get("/mpc/joint_trajectory", []) if t >= up_sim]
     row = {
         "case": out_dir.name, "vx": run["vx"], "cut_s": round((up - down) * 1e-9, 3),
@@ -110,6 +112,7 @@ def analyse(out_dir: pathlib.Path) -> dict:
         "fell_after_cut_s": round((fell[0] - down_sim) * 1e-9, 3) if fell else None,
         "min_torso_z_m": round(min(m.pose.pose.position.z for m in truth), 3),
         "safe_state_s": round((safe[0] - down) * 1e-9, 3) if safe else None,
+        "fallback_posture_s": round((reached[0] - down) * 1e-9, 3) if reached else None,
         "plans_back_s": round((plans[0] - up_sim) * 1e-9, 3) if plans else None,
         "fallback_left_s": round((left[0] - up) * 1e-9, 3) if left else None,
         "error": run["error"],
@@ -154,7 +157,8 @@ def run_case(out: pathlib.Path, motion: str, cut: float,
 
 
 def table(rows: list[dict]) -> str:
-    head = ("| case | cut (s) | fell | lowest torso (m) | safe state after (s) | plans back "
+    head = ("| case | cut (s) | fell | lowest torso (m) | safe state after (s) | fallback "
+            "posture after (s) | plans back "
             "after (s) | fallback left after (s) | speed last 3 s (m/s) | longest bag gap "
             "(ms, topic) | missing samples | load |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
@@ -168,7 +172,8 @@ def table(rows: list[dict]) -> str:
             continue
         lines.append(
             f"| {r['case']} | {r['cut_s']} | {'yes' if r['fell'] else 'no'} | "
-            f"{r['min_torso_z_m']} | {f(r['safe_state_s'])} | {f(r['plans_back_s'])} | "
+            f"{r['min_torso_z_m']} | {f(r['safe_state_s'])} | {f(r['fallback_posture_s'])} | "
+            f"{f(r['plans_back_s'])} | "
             f"{f(r['fallback_left_s'])} | {f(r.get('speed_last_3s_mps'))} | "
             f"{r['max_gap_ms']} ({r['max_gap_topic']}) | {r['missing_samples']} | "
             f"{r['load_avg_1min']} |")
