@@ -242,8 +242,10 @@ def parse_args(argv: list[str]) -> Options:
 
 def main(argv: list[str] | None = None) -> int:
     opts = parse_args(sys.argv[1:] if argv is None else argv)
-    # SIGTERM ends the run as Ctrl-C does: through the cleanup.
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    # SIGINT and SIGTERM end the run through the cleanup (SIGINT too: a shell starts a
+    # background command with it ignored, and Python then leaves it so).
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.default_int_handler)
     record = TwoHosts(opts).run()
     print(json.dumps(asdict(record)), flush=True)
     return 1 if record.error else 0
