@@ -50,6 +50,7 @@ from nao_bringup.stack_layout import (
 from nao_locomotion.loop.command_profile import PROFILES, CommandProfile
 from nao_ros_common import qos
 from nao_ros_common.conversions import stamp_to_seconds
+from nao_ros_common.discovery import localhost_by_default
 from nao_ros_common.runner import StopRequest, make_executor
 
 #: Stop order: the simulator first (the world freezes, nothing falls after the run),
@@ -230,6 +231,7 @@ def main(argv: list[str] | None = None) -> int:
                                             if s.name not in ENDS_THE_RUN]
     group = ProcessGroup(specs, respawn={name: RespawnParams(initial_delay=RESPAWN_DELAY)
                                          for name in respawned})
+    localhost_by_default()  # its own node too, as the children it starts
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
     supervisor = Supervisor(PROFILES[profile_name] if profile_name else None)
     executor = make_executor()
