@@ -10,6 +10,7 @@ import pinocchio as pin
 import pytest
 
 from nao_locomotion.loop.latency_compensation import (
+    KEEP,
     CommittedPlan,
     LatencyCompensator,
     LatencyEstimate,
@@ -73,6 +74,20 @@ def test_prediction_adds_the_committed_plans_increments(robot):
     np.testing.assert_allclose(q[7:], x0[13:] + half * (rate_a[2] + rate_b[2]), atol=1e-12)
     np.testing.assert_allclose(q[3:7], x0[9:13], atol=1e-12)
     np.testing.assert_allclose(v[6:], rate_b[2])
+
+
+def test_committed_plans_are_forgotten_without_predictions(robot):
+    """Without compensation nothing predicts: the plans kept stay bounded (they grew by
+    one per tick, ~9 kB, for ever), and a prediction still uses the newest."""
+    comp = LatencyCompensator(robot.model)
+    rate = (np.zeros(6), 0.1, 0.0)
+    for k in range(500):
+        comp.commit(_plan(robot, DT * k, DT * k, *rate), DT * k)
+    assert comp.plans_kept <= KEEP / DT + 2
+    t = DT * 499
+    x0 = _measured(robot)
+    q, _ = comp.predict(x0, t, 0.01)
+    assert q[0] == pytest.approx(x0[6] + 0.1 * 0.01, abs=1e-12)
 
 
 def test_plan_offset_from_the_measurement_cancels(robot):

@@ -33,6 +33,9 @@ import pinocchio as pin
 from nao_locomotion.mpc import Observation
 
 MODES = ("none", "committed_plan", "constant_velocity")
+#: How long before a new plan's arrival the committed plans are kept (s): longer than any
+#: latency compensated (``LatencyEstimate.max_latency``, 0.1 s by default).
+KEEP = 1.0
 
 
 @dataclass(frozen=True)
@@ -96,12 +99,23 @@ class LatencyCompensator:
         """Record a plan (an MpcResult) that takes effect at ``arrival`` (s, sim time)."""
         self._plans.append(CommittedPlan.of_result(result, arrival))
         self._plans.sort(key=lambda p: p.arrival)
+        # Predictions start at a measurement, at most a latency before the plan it starts:
+        # without one (no compensation) nothing else would ever drop the old plans.
+        self._forget_before(arrival - KEEP)
+
+    @property
+    def plans_kept(self) -> int:
+        """How many committed plans are kept (bounded by :data:`KEEP`)."""
+        return len(self._plans)
+
+    def _forget_before(self, t: float) -> None:
+        """Drop the plans superseded before ``t`` (s): no prediction from t on uses them."""
+        while len(self._plans) > 1 and self._plans[1].arrival <= t + 1e-9:
+            self._plans.pop(0)
 
     def _pieces(self, t: float, t_end: float) -> list[tuple[CommittedPlan, float, float]]:
         """(plan, a, b): the plan in force over [a, b], covering [t, t_end] where known."""
-        # Plans superseded before t are no longer needed.
-        while len(self._plans) > 1 and self._plans[1].arrival <= t + 1e-9:
-            self._plans.pop(0)
+        self._forget_before(t)
         pieces = []
         for i, plan in enumerate(self._plans):
             a = max(plan.arrival, t)
