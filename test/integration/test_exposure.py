@@ -33,6 +33,8 @@ PROBE = pathlib.Path(__file__).with_name("exposure_probe.py")
 WORKSPACE = pathlib.Path(__file__).resolve().parents[2]
 ROBOT_ADDR, OUTSIDE_ADDR = "10.78.0.1", "10.78.0.2"
 PROBE_SECONDS = 12.0
+#: Intruder results of a control case that found nothing (then the default is not judged).
+CONTROL_BLIND: list[dict] = []
 
 
 def gait_scheduler_argv() -> list[str]:
@@ -44,7 +46,7 @@ def gait_scheduler_argv() -> list[str]:
 
 
 @pytest.mark.skipif(bool(REASON), reason=REASON or "namespaces available")
-@pytest.mark.parametrize("stack_range", [None, "SUBNET"], ids=["default", "subnet-control"])
+@pytest.mark.parametrize("stack_range", ["SUBNET", None], ids=["subnet-control", "default"])
 def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
     tag = f"{os.getpid()}-{'d' if stack_range is None else 's'}"
     robot, outside = f"exp-robot-{tag}", f"exp-outside-{tag}"
@@ -77,6 +79,14 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
     intruder, observer = seen["intruder"], seen["observer"]
     # The stack works locally in both cases: the observer gets its filtered command.
     assert observer["received"] > 20, observer
+    if stack_range is not None and not intruder["nodes"]:
+        # Not even the exposed stack was found: this machine's namespaces carry no DDS
+        # discovery between them, so neither case can be judged here.
+        CONTROL_BLIND.append(intruder)
+        pytest.skip(f"the intruder discovered nothing of a SUBNET stack: {intruder}")
+    if stack_range is None and CONTROL_BLIND:
+        pytest.skip("the control case's intruder discovered nothing: a blind intruder "
+                    "proves nothing about the default")
     if stack_range is None:
         assert "gait_scheduler" not in intruder["nodes"], intruder
         assert "/gait/contact_schedule" not in intruder["topics"], intruder
