@@ -35,6 +35,9 @@ from nao_bringup.stack_layout import (
 from nao_ros_common import qos
 from nao_ros_common.conversions import stamp_to_seconds
 
+#: sim time (s) between two commands of a profile
+COMMAND_PERIOD = 0.05
+
 DEEP = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE,
                   history=HistoryPolicy.KEEP_LAST)
 
@@ -84,6 +87,7 @@ class StackObserver:
                                   self._sole_callback(side), DEEP)
         self.cmd_pub = n.create_publisher(Twist, "/cmd_vel", qos.COMMAND)
         self._last_cmd_time = -1.0
+        self._next_sample = 0  # index of the profile's next grid point to send
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(n)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
@@ -93,11 +97,21 @@ class StackObserver:
         t = stamp_to_seconds(msg.clock)
         with self.lock:
             self.sim_time = t
-        if self.profile is not None and t - self._last_cmd_time >= 0.05:
-            self._last_cmd_time = t
-            start = self.control_start
-            self.publish_command(*(self.profile(t - start) if start is not None
-                                   else (0.0, 0.0, 0.0)))
+        if self.profile is None:
+            return
+        start = self.control_start
+        if start is None:
+            if t - self._last_cmd_time >= COMMAND_PERIOD:
+                self._last_cmd_time = t
+                self.publish_command(0.0, 0.0, 0.0)
+            return
+        # Every point of the profile's grid is sent, in order, even when this thread
+        # fell behind the clock: a short burst (a NaN) must not be skipped.
+        k = max(self._next_sample, 0)
+        while start + k * COMMAND_PERIOD <= t:
+            self.publish_command(*self.profile(k * COMMAND_PERIOD))
+            k += 1
+        self._next_sample = k
 
     def publish_command(self, vx: float, vy: float, wz: float) -> None:
         msg = Twist()

@@ -83,7 +83,9 @@ def feed(nodes, probe):
     f = SensorFeed(probe, joints)
     f.quat = quat
     f.t = T0
-    assert wait_for(f.connected, 20.0)
+    # The MPC takes /joint_states too: both readers must have matched before a case runs.
+    assert wait_for(lambda: f.connected() and f.joint_pub.get_subscription_count() >= 2,
+                    20.0)
     for _ in range(500):
         f.publish(f.t, quat)
         f.t += 0.002
