@@ -18,24 +18,15 @@ import argparse
 import fnmatch
 import json
 import math
-from dataclasses import replace
 
 import numpy as np
 
 from nao_locomotion.loop import LoopParams
+from nao_locomotion.loop.overrides import OverrideError, loop_params
 from nao_locomotion.loop.scenarios import SCENARIOS, evaluate
 from nao_locomotion.loop.stack_loop import StackLoop
 from nao_locomotion.model import SOLE_FRAMES
-from nao_locomotion.sim.profiles import PROFILES, sim_profile
-
-
-def _value(text: str):
-    for cast in (int, float):
-        try:
-            return cast(text)
-        except ValueError:
-            pass
-    return {"true": True, "false": False}.get(text.lower(), text)
+from nao_locomotion.sim.profiles import PROFILES
 
 
 def sole_tilts(loop: StackLoop, sites) -> np.ndarray:
@@ -86,24 +77,18 @@ def main(argv=None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("names", nargs="+", help="scenario names or glob patterns")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
-    parser.add_argument("--set", nargs="+", default=[], metavar="mpc.NAME=VALUE")
+    parser.add_argument("--set", nargs="+", default=[], metavar="GROUP.NAME=VALUE",
+                        help="overrides as run_scenarios.py (nao_locomotion.loop.overrides)")
     parser.add_argument("--profile", choices=PROFILES, default="ideal",
                         help="simulator profile (default ideal, as run_scenarios.py)")
     parser.add_argument("--duration", type=float, help="cut every scenario to this (s)")
     parser.add_argument("--contact-force", type=float, default=2.0,
                         help="true normal force (N) above which a sole is in contact")
     args = parser.parse_args(argv)
-    mpc = {}
-    for item in args.set:
-        key, _, text = item.partition("=")
-        group, _, name = key.partition(".")
-        if group != "mpc" or not name:
-            parser.error(f"bad --set {item!r}: only mpc.<MpcConfig field>=value")
-        mpc[name] = _value(text)
-    base = LoopParams(sim=sim_profile(args.profile))
-    params = replace(base, mpc=replace(base.mpc, **mpc))
-    if not base.sim.imu.measures_yaw:  # as run_scenarios.py: yaw integrated from the gyro
-        params = replace(params, estimator=replace(params.estimator, yaw_source="gyro"))
+    try:
+        params = loop_params(args.set, args.profile)
+    except (OverrideError, TypeError) as exc:
+        parser.error(str(exc))
     names = [n for p in args.names for n in SCENARIOS if fnmatch.fnmatch(n, p)]
     totals = {"ticks": 0, "failures": 0, "falls": 0, "slack_ticks": 0, "causes": {}}
     tilts_before, tilts_after, solve, slack = [], [], [], []

@@ -37,59 +37,20 @@ import multiprocessing
 import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from nao_locomotion.loop import LoopParams
+from nao_locomotion.loop.overrides import OverrideError, loop_params
 from nao_locomotion.loop.scenarios import SCENARIOS, run_scenario
-from nao_locomotion.parameters import from_parameters, parameter_values
-from nao_locomotion.sim import SimParams
-from nao_locomotion.sim.profiles import PROFILES, sim_profile
+from nao_locomotion.sim.profiles import PROFILES
 
 COLUMNS = ("scenario", "seed", "fell", "fall_time", "vx_mean", "vx_ratio", "vy_mean", "wz_mean",
            "width_mean_m", "slip_max_mm", "stop_time", "drift_fraction", "vel_rmse",
            "orient_err_max_deg", "yaw_drift_deg", "joint_speed_p99",
            "torque_saturation_share", "solve_ms_median", "mpc_failures",
            "slack_ticks", "slack_max", "violation_max")
-
-
-def _value(text: str):
-    for cast in (int, float):
-        try:
-            return cast(text)
-        except ValueError:
-            pass
-    return {"true": True, "false": False}.get(text.lower(), text)
-
-
-def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
-    base = LoopParams(sim=sim_profile(profile))
-    mpc: dict = {}
-    low: dict = {}
-    gait: dict = {}
-    filt: dict = {}
-    est: dict = {}
-    sim_set: dict = {}
-    loop: dict = {}
-    tick: dict = {}
-    targets = {"mpc": mpc, "lowlevel": low, "gait": gait, "filter": filt, "estimator": est,
-               "tick": tick, "loop": loop, "sim": sim_set}
-    for item in settings:
-        key, _, text = item.partition("=")
-        group, _, name = key.partition(".")
-        if group not in targets or not name or not text:
-            raise SystemExit(f"bad --set {item!r}: use group.name=value, group in {list(targets)}")
-        targets[group][name] = _value(text)
-    sim = from_parameters(SimParams, {**parameter_values(base.sim), **sim_set})
-    sim = replace(sim, low_level=replace(sim.low_level, **low))
-    if not sim.imu.measures_yaw:  # an IMU without yaw: the estimator integrates it
-        est.setdefault("yaw_source", "gyro")
-    return replace(base, sim=sim, mpc=replace(base.mpc, **mpc), gait=replace(base.gait, **gait),
-                   command_filter=replace(base.command_filter, **filt),
-                   estimator=replace(base.estimator, **est), tick=replace(base.tick, **tick),
-                   **loop)
 
 
 def _cell(value) -> str:
@@ -280,7 +241,10 @@ def main(argv=None) -> int:
     variants = [tuple(v) for v in args.set or [[]]]
     for profile in args.profile:
         for settings in variants:
-            loop_params(list(settings), profile)  # a bad --set fails here, before any run
+            try:  # a bad --set fails here, before any run
+                loop_params(list(settings), profile)
+            except (OverrideError, TypeError) as exc:
+                parser.error(str(exc))
     runs = [Run(name, seed, profile, settings, args.duration) for name in names
             for profile in args.profile for settings in variants for seed in args.seeds]
     rows = []
