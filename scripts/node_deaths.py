@@ -32,25 +32,14 @@ import shutil
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import numpy as np
-import rclpy
 from ament_index_python.packages import get_package_prefix, get_package_share_directory
-from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, WrenchStamped
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
-from nav_msgs.msg import Odometry
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Bool
-from std_srvs.srv import Trigger
-from trajectory_msgs.msg import JointTrajectory
 
-from nao_ros_common import qos
+from nao_bringup.fault_observer import Observer, wait
 from nao_ros_common.conversions import stamp_to_seconds
 
 NODES = ("state_estimator", "gait_scheduler", "recorder", "centroidal_mpc", "mujoco_sim")
@@ -60,118 +49,6 @@ PACKAGE = {"state_estimator": "nao_mpc_ros", "gait_scheduler": "nao_mpc_ros",
 #: The topic that shows a node is back.
 OUTPUT = {"state_estimator": "/state_estimate/odom", "gait_scheduler": "/gait/contact_schedule",
           "centroidal_mpc": "/mpc/diagnostics"}
-LOADED = 5.0  # N: a sole carries weight
-SWING = 1.0  # N: a sole is in the air
-STILL = 0.02  # m/s
-
-
-class Observer:
-    """Watches the stack on sim time and publishes the walking command at 20 Hz."""
-
-    def __init__(self, speed: float):
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = n = Node("node_deaths_observer", context=self.context)
-        self.speed = speed
-        self.lock = threading.Lock()
-        self.sim_time = 0.0
-        self.fallen = False
-        self.control_start: float | None = None
-        self.force = {"l": 0.0, "r": 0.0}
-        self.position = np.zeros(3)
-        self.speed_xy = 0.0
-        #: topic -> (wall, sim time) of its latest message
-        self.seen: dict[str, tuple[float, float]] = {}
-        self.plans: list[tuple[float, float]] = []  # (wall, sim time) of MPC plans
-        self._last_cmd = -1.0
-        self.cmd = n.create_publisher(Twist, "/cmd_vel", qos.COMMAND)
-        n.create_subscription(Clock, "/clock", self._on_clock, qos.CLOCK)
-        n.create_subscription(Bool, "/sim/fallen", self._on_fallen, qos.LATCHED)
-        n.create_subscription(Odometry, "/sim/ground_truth/odom", self._on_truth, qos.SENSOR)
-        n.create_subscription(DiagnosticArray, "/mpc/diagnostics", self._on_diag, qos.COMMAND)
-        n.create_subscription(Odometry, "/state_estimate/odom",
-                              lambda _: self._saw("/state_estimate/odom"), qos.SENSOR)
-        n.create_subscription(JointTrajectory, "/gait/contact_schedule",
-                              lambda _: self._saw("/gait/contact_schedule"), qos.COMMAND)
-        for side in self.force:
-            n.create_subscription(WrenchStamped, f"/{side}_foot/wrench",
-                                  self._on_wrench(side), qos.SENSOR)
-        self.services = {name: n.create_client(Trigger, f"/{name}")
-                         for name in ("stop", "resume")}
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(n)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
-
-    def _saw(self, topic: str) -> None:
-        with self.lock:
-            self.seen[topic] = (time.monotonic(), self.sim_time)
-
-    def _on_clock(self, msg: Clock) -> None:
-        t = stamp_to_seconds(msg.clock)
-        with self.lock:
-            self.sim_time = t
-        if t - self._last_cmd >= 0.05:
-            self._last_cmd = t
-            walking = self.control_start is not None and t >= self.control_start + 0.5
-            out = Twist()
-            out.linear.x = self.speed if walking else 0.0
-            self.cmd.publish(out)
-
-    def _on_fallen(self, msg: Bool) -> None:
-        self.fallen = self.fallen or msg.data
-
-    def _on_truth(self, msg: Odometry) -> None:
-        p, v = msg.pose.pose.position, msg.twist.twist.linear
-        with self.lock:
-            self.position = np.array([p.x, p.y, p.z])
-            self.speed_xy = float(np.hypot(v.x, v.y))
-
-    def _on_wrench(self, side: str):
-        def store(msg: WrenchStamped) -> None:
-            self.force[side] = msg.wrench.force.z
-        return store
-
-    def _on_diag(self, msg: DiagnosticArray) -> None:
-        if not any(kv.key == "solve_time_ms" for kv in msg.status[0].values):
-            return
-        t = stamp_to_seconds(msg.header.stamp)
-        with self.lock:
-            if self.control_start is None:
-                self.control_start = t
-            self.plans.append((time.monotonic(), t))
-            self.seen["/mpc/diagnostics"] = (time.monotonic(), t)
-
-    def standing_still(self) -> bool:
-        return (self.speed_xy < STILL and self.force["l"] > LOADED
-                and self.force["r"] > LOADED)
-
-    def swinging(self) -> bool:
-        return min(self.force.values()) < SWING
-
-    def call(self, name: str, timeout: float = 30.0) -> str:
-        client = self.services[name]
-        if not client.wait_for_service(timeout_sec=timeout):
-            raise RuntimeError(f"/{name} not offered")
-        future = client.call_async(Trigger.Request())
-        if not wait(future.done, timeout):
-            raise RuntimeError(f"/{name} did not answer")
-        response = future.result()
-        return f"{response.success}: {response.message}"
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
-
-
-def wait(predicate, timeout: float, period: float = 0.02) -> bool:
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(period)
-    return bool(predicate())
 
 
 def child_pid(parent: int, name: str) -> int | None:

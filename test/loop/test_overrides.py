@@ -38,7 +38,7 @@ def test_an_imu_without_yaw_makes_the_estimator_integrate_the_gyro():
 
 @pytest.mark.parametrize("item", ["mpc", "mpc.qp_tol", "mpc.qp_tol=", "nothing.x=1", "=3"])
 def test_malformed_items_are_refused(item):
-    with pytest.raises(OverrideError, match="group.name=value"):
+    with pytest.raises(OverrideError, match=r"group\.name=value"):
         loop_params([item])
 
 
