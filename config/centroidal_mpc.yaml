@@ -3,9 +3,9 @@
 # control_period, horizon_nodes, horizon_dt: config/stack_timing.yaml.
 centroidal_mpc:
   ros__parameters:
-    # no estimate for this long (clock in use) commands the standing pose [s]
+    # no estimate for this long (clock in use): no command, the robot's fallback acts [s]
     estimate_timeout: 0.1
-    # joint states older than this at a tick command the standing pose [s]
+    # joint states older than this at a tick: no command, the robot's fallback acts [s]
     joint_state_timeout: 0.05
     # a schedule older than this at a tick is replaced by standing [s]
     schedule_timeout: 0.1

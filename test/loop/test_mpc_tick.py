@@ -84,16 +84,22 @@ def _assert_standing_pose(out, tick, mpc):
     assert mpc.plan is None, "the MPC must forget its plan"
 
 
-def test_stale_estimate_commands_the_standing_pose_stamped_at_the_estimate(tick, mpc):
+def test_stale_estimate_commands_nothing_and_forgets_the_plan(tick, mpc):
+    # Silence leaves the robot's onboard fallback to finish the step; a standing pose sent
+    # mid-swing would not.
     tick.step(_inputs(mpc), T)
+    assert mpc.plan is not None
     later = T + 0.15
     stale = _inputs(mpc, later, estimate_stamp=T, wall_age=0.15)
     assert tick.estimate_stale(stale, later)
     out = tick.step(stale, later)
-    _assert_standing_pose(out, tick, mpc)
-    assert out.reason == "safe stance: stale estimate"
-    assert out.t == T, "a later stamp would lock out the next real ticks"
-    assert tick.stats["safe_stance"] == 1
+    assert out.command() is None and out.result is None
+    assert out.reason == "no command: stale estimate (the robot's fallback acts)"
+    assert out.level == Level.WARN and out.state_time == T
+    assert mpc.plan is None, "the MPC must forget its plan"
+    assert tick.stats["no_command"] == 1 and tick.stats["safe_stance"] == 0
+    fresh = tick.step(_inputs(mpc, later + 0.02), later + 0.02)
+    assert fresh.result is not None and fresh.result.ok, "fresh inputs plan again"
 
 
 def test_estimate_old_in_sim_time_but_fresh_on_the_wall_is_not_stale(tick, mpc):
@@ -105,12 +111,13 @@ def test_estimate_old_in_sim_time_but_fresh_on_the_wall_is_not_stale(tick, mpc):
     assert tick.estimate_stale(_inputs(mpc, later, estimate_stamp=T), later)
 
 
-def test_stale_joint_states_command_the_standing_pose(tick, mpc):
+def test_stale_joint_states_command_nothing(tick, mpc):
     tick.step(_inputs(mpc), T)
     out = tick.step(_inputs(mpc, T + 0.02, joint_stamp=T - 0.04), T + 0.02)
-    _assert_standing_pose(out, tick, mpc)
-    assert out.reason == "safe stance: stale joint states"
-    assert out.t == T + 0.02
+    assert out.command() is None
+    assert out.reason == "no command: stale joint states (the robot's fallback acts)"
+    assert out.state_time == T + 0.02
+    assert mpc.plan is None and tick.stats["no_command"] == 1
 
 
 def test_no_schedule_or_an_old_one_solves_the_standing_schedule(tick, mpc):
@@ -151,7 +158,8 @@ def test_solver_failure_on_a_non_finite_state_shifts_the_previous_plan(tick, mpc
     assert "bad input" in out.reason
     np.testing.assert_allclose(out.result.q[:-1], good.q[1:])
     assert tick.stats == {"ticks": 2, "failures": 1, "overruns": tick.stats["overruns"],
-                          "safe_stance": 0, "late_ticks": 0, "failures_non_finite_data": 1}
+                          "safe_stance": 0, "no_command": 0, "late_ticks": 0,
+                          "failures_non_finite_data": 1}
     assert tick.step(_inputs(mpc, T + 0.04), T + 0.04).result.ok
 
 

@@ -219,7 +219,7 @@ class CentroidalMpcNode(Node):
     # ---- outputs ---------------------------------------------------------------------
     def _publish(self, outcome: TickOutcome, seen: float | None) -> None:
         """Publish a tick's command and diagnostics; ``seen`` = wall time its estimate
-        arrived (None for the watchdog's safe stance)."""
+        arrived (None for a tick of the input watchdog)."""
         for note in outcome.notes:
             self._warn(note, note)
         if outcome.level == Level.WARN:

@@ -3,10 +3,12 @@
 From the newest inputs at the tick time t (s, clock in use: the stamp of the estimate
 answered) a tick either plans or commands a safe posture, in this order:
 
+* no estimate yet → the balanced standing pose with the weight split over both soles;
 * a stale estimate (older than ``estimate_timeout`` on the clock and, where given, on the
-  wall clock) or none → the balanced standing pose with the weight split over both soles;
+  wall clock) → no command at all: the robot's onboard fallback (the low level's
+  watchdog) finishes a step and stands, which a standing pose sent mid-swing would not;
 * an estimated tilt beyond ``fall_tilt`` → fallen: the measured posture, zero wrenches;
-* stale joint states → the standing pose (the MPC never extrapolates);
+* stale joint states → no command either (the MPC never extrapolates);
 * a schedule older than ``schedule_timeout`` → a standing schedule is solved; a command
   older than ``command_timeout`` → zero;
 * otherwise the start state is predicted over the measured latency (``compensate_latency``,
@@ -14,8 +16,9 @@ answered) a tick either plans or commands a safe posture, in this order:
   ``CentroidalMPC.step`` solved. A failed step is the previous plan shifted; only
   successful plans are committed to the latency compensator.
 
-Every safe posture makes the MPC and the compensator forget their plans. The deadline: the
-caller reports each plan's measured latency (state stamp → plan out, clock in use) with
+Every safe posture and every tick without a command makes the MPC and the compensator
+forget their plans: they start afresh from the measured state when the inputs return.
+The deadline: the caller reports each plan's measured latency (state stamp → plan out, clock in use) with
 :meth:`MpcTick.record_latency`; a plan later than one ``control_period`` is late.
 """
 
@@ -47,10 +50,10 @@ class MpcTickParams:
     """Staleness and fall limits of a tick, its period and latency compensation."""
 
     control_period: float = same_param(StackTiming, "control_period")
-    estimate_timeout: float = param(0.1, "s", "no estimate for this long (clock in use) "
-                                    "commands the standing pose", 0.001, 10.0)
-    joint_state_timeout: float = param(0.05, "s", "joint states older than this at a tick "
-                                       "command the standing pose", 0.001, 10.0)
+    estimate_timeout: float = param(0.1, "s", "no estimate for this long (clock in use): "
+                                    "no command, the robot's fallback acts", 0.001, 10.0)
+    joint_state_timeout: float = param(0.05, "s", "joint states older than this at a tick: "
+                                       "no command, the robot's fallback acts", 0.001, 10.0)
     schedule_timeout: float = param(0.1, "s", "a schedule older than this at a tick is "
                                     "replaced by standing", 0.001, 10.0)
     command_timeout: float = param(0.5, "s", "a filtered command older than this at a tick "
@@ -90,7 +93,7 @@ class MpcTick:
         prediction: one of :data:`PREDICTIONS`.
 
     ``stats`` counts ticks (plans), failures, overruns (solve longer than a period),
-    safe stances and late ticks.
+    safe stances, ticks without a command (``no_command``: stale inputs) and late ticks.
     """
 
     def __init__(self, mpc: CentroidalMPC, params: MpcTickParams | None = None,
@@ -116,7 +119,7 @@ class MpcTick:
         self.latency.reset()
         self.fallen = False
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0,
-                      "late_ticks": 0}
+                      "no_command": 0, "late_ticks": 0}
 
     def _warm_up(self, standing: np.ndarray) -> None:
         cfg = self.mpc.config
@@ -140,15 +143,13 @@ class MpcTick:
         if est is None:
             return self._safe_stance(t, "no state estimate")
         if self.estimate_stale(inputs, t):
-            # Stamped at the estimate, not at t: a receiver refuses plans older than the
-            # one it has, so a later stamp would lock out the next real ticks.
-            return self._safe_stance(est.stamp, "stale estimate")
+            return self._no_command(est.stamp, "stale estimate")
         if tilt(est.orientation) > p.fall_tilt:
             self.fallen = True
             return self._hold_measured(t, joints)
         self.fallen = False
         if joints is None or t - joints.stamp > p.joint_state_timeout:
-            return self._safe_stance(t, "stale joint states")
+            return self._no_command(t, "stale joint states")
         cfg, notes, schedule = self.mpc.config, [], inputs.schedule
         if schedule is None or t - schedule.t0 > p.schedule_timeout:
             notes.append("no recent contact schedule: standing")
@@ -200,6 +201,12 @@ class MpcTick:
         self.stats["safe_stance"] += 1
         self._forget()
         return TickOutcome(t, t, Level.WARN, f"safe stance: {reason}", posture=self.standing)
+
+    def _no_command(self, t: float, reason: str) -> TickOutcome:
+        self.stats["no_command"] += 1
+        self._forget()
+        return TickOutcome(t, t, Level.WARN, f"no command: {reason} (the robot's fallback "
+                                             "acts)")
 
     def _hold_measured(self, t: float, joints) -> TickOutcome:
         self._forget()
