@@ -18,8 +18,9 @@ answered) a tick either plans or commands a safe posture, in this order:
 
 Every safe posture and every tick without a command makes the MPC and the compensator
 forget their plans: they start afresh from the measured state when the inputs return.
-The deadline: the caller reports each plan's measured latency (state stamp → plan out, clock in use) with
-:meth:`MpcTick.record_latency`; a plan later than one ``control_period`` is late.
+The deadline: the caller reports each plan's measured latency (state stamp → plan out,
+clock in use) with :meth:`MpcTick.record_latency`; a plan later than one
+``control_period`` is late.
 """
 
 from __future__ import annotations
