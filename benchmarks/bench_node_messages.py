@@ -42,8 +42,8 @@ from nao_sim_bridge.sensor_messages import SensorMessages, stamp_from_ns
 
 TICKS = 1000
 SAMPLES = 1000
-#: Physics steps per sensor sample (2 ms each: 100 Hz).
-STEPS_PER_SAMPLE = 5
+#: Sensor sample period (s): the shipped ``publish_rate`` of config/mujoco_sim.yaml.
+SAMPLE_PERIOD = 0.01
 
 
 def _stats(seconds: list[float]) -> dict:
@@ -98,9 +98,10 @@ def sensor_wire() -> list[tuple[float, dict[str, bytes], EstimatorObservation]]:
     params = sim_profile("nao")
     sim = Simulator(params)
     messages = SensorMessages(params.imu)
+    steps = round(SAMPLE_PERIOD / params.model.timestep)
     out = []
     for _ in range(SAMPLES):
-        sim.step(STEPS_PER_SAMPLE)
+        sim.step(steps)
         obs = sim.observation()
         messages.fill(obs, stamp_from_ns(round(obs.time * 1e9)))
         wire = {"joint_states": serialize_message(messages.joints),
