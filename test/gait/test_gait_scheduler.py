@@ -244,3 +244,34 @@ def test_touchdown_history_is_bounded():
     # Both soles always loaded: every swing ends early, the newest last.
     times = [t for _, t, _ in sched.touchdowns]
     assert times == sorted(times) and times[-1] > 19.0
+
+
+def test_each_horizon_node_is_the_scalar_profile_of_its_phase():
+    """The horizon's swing nodes, evaluated per swing at once, equal a node-by-node
+    evaluation of the phase each node falls in (late swings included)."""
+    params = GaitParams(touchdown_speed=0.1, max_swing_extension=0.06)
+    sched = GaitScheduler(params)
+    profile = SwingProfile(params.swing_height, params.swing_duration,
+                           params.touchdown_speed)
+    late_nodes = 0
+    for k in range(120):
+        t = DT * k
+        measured = (not (0.3 <= t < 0.66), True) if t < 1.0 else None
+        schedule = sched.step(GaitObservation(command(vx=0.1), measured), t)
+        times = t + params.horizon_dt * np.arange(params.horizon_nodes + 1)
+        phases = sched.phases(times[-1])
+        for node, tk in enumerate(times):
+            phase = [ph for ph in phases if ph.start <= tk + 1e-9][-1]
+            for foot in (LEFT, RIGHT):
+                if phase.kind != "swing" or phase.swing_foot != foot:
+                    assert schedule.contact[node, foot] == 1.0
+                    assert schedule.swing_vz[node, foot] == 0.0
+                    assert schedule.swing_progress[node, foot] == 0.0
+                    continue
+                s = (float(tk) - phase.start) / params.swing_duration
+                vz = float(profile.velocity_at(s)) if s <= 1.0 else -params.late_descent_speed
+                late_nodes += s > 1.0
+                assert schedule.contact[node, foot] == 0.0
+                assert schedule.swing_progress[node, foot] == min(s, 1.0)
+                assert schedule.swing_vz[node, foot] == vz
+    assert late_nodes > 0

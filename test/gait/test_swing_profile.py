@@ -44,3 +44,13 @@ def test_bad_arguments_are_refused():
         SwingProfile(0.02, 0.0)
     with pytest.raises(ValueError):
         SwingProfile(-0.01, 0.3)
+
+
+@pytest.mark.parametrize("touchdown_speed", [0.0, 0.1])
+def test_an_array_of_progress_gives_the_values_of_each_scalar(touchdown_speed):
+    prof = SwingProfile(0.03, 0.3, touchdown_speed)
+    s = np.linspace(-0.2, 1.2, 141)
+    np.testing.assert_array_equal(prof.velocity_at(s),
+                                  [float(prof.velocity_at(float(x))) for x in s])
+    np.testing.assert_array_equal(prof.height_at(s),
+                                  [float(prof.height_at(float(x))) for x in s])

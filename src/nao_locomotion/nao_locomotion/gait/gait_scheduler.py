@@ -253,15 +253,18 @@ class GaitScheduler:
         vz = np.zeros((n + 1, 2))
         progress = np.zeros((n + 1, 2))
         starts = np.array([ph.start for ph in phases])
-        index = np.searchsorted(starts, times + _EPS, side="right") - 1
-        for k, (tk, i) in enumerate(zip(times, index, strict=True)):
-            ph = phases[max(i, 0)]
+        index = np.maximum(np.searchsorted(starts, times + _EPS, side="right") - 1, 0)
+        # A horizon spans a few phases: evaluate each swing's nodes at once.
+        for i, ph in enumerate(phases):
             if ph.kind != "swing":
                 continue
+            nodes = np.flatnonzero(index == i)
+            if not nodes.size:
+                continue
             f = ph.swing_foot
-            s = (tk - ph.start) / self.params.swing_duration
-            contact[k, f] = 0.0
-            progress[k, f] = min(s, 1.0)
-            vz[k, f] = (float(self.profile.velocity_at(s)) if s <= 1.0
-                        else -self.params.late_descent_speed)
+            s = (times[nodes] - ph.start) / self.params.swing_duration
+            contact[nodes, f] = 0.0
+            progress[nodes, f] = np.minimum(s, 1.0)
+            vz[nodes, f] = np.where(s <= 1.0, self.profile.velocity_at(s),
+                                    -self.params.late_descent_speed)
         return ContactSchedule(t, dt, contact, vz, progress)
