@@ -6,12 +6,23 @@ import re
 
 import numpy as np
 import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from nao_locomotion.gait import ContactSchedule, GaitScheduler
 from nao_locomotion.gait.command_filter import FilteredCommand, VelocityCommand
 from nao_locomotion.gait.gait_scheduler import GaitObservation
-from nao_ros_common.contact_schedule_msg import ContactScheduleMessageError, decode, encode
-from nao_ros_common.conversions import duration_to_seconds, seconds_to_stamp
+from nao_ros_common.contact_schedule_msg import (
+    ContactScheduleMessage,
+    ContactScheduleMessageError,
+    decode,
+    encode,
+)
+from nao_ros_common.conversions import (
+    duration_to_seconds,
+    seconds_to_duration,
+    seconds_to_stamp,
+)
 
 
 def walking_schedule(t: float = 12.34) -> ContactSchedule:
@@ -43,6 +54,36 @@ def test_wire_format_is_the_documented_one():
     assert list(point.positions) == schedule.contact[k].tolist()
     assert list(point.velocities) == schedule.swing_vz[k].tolist()
     assert list(point.effort) == schedule.swing_progress[k].tolist()
+
+
+def point_by_point(schedule: ContactSchedule, stamp) -> JointTrajectory:
+    """The documented format built the plain way: a new point per node from lists."""
+    msg = JointTrajectory()
+    msg.header.stamp = stamp
+    msg.joint_names = ["l_sole", "r_sole"]
+    msg.points = [JointTrajectoryPoint(
+        positions=schedule.contact[k].tolist(), velocities=schedule.swing_vz[k].tolist(),
+        effort=schedule.swing_progress[k].tolist(),
+        time_from_start=seconds_to_duration(k * schedule.dt))
+        for k in range(schedule.horizon + 1)]
+    return msg
+
+
+def test_a_refilled_message_is_the_one_built_point_by_point():
+    """One message refilled with successive schedules, a change of horizon among them,
+    is, as sent and as received, the message built afresh for each (field by field:
+    the serialised bytes end in padding that is not deterministic)."""
+    reused = ContactScheduleMessage()
+    schedules = [walking_schedule(t) for t in (3.0, 3.16, 3.3)]
+    schedules += [ContactSchedule.standing(4.0, 0.04, 12), walking_schedule(5.02)]
+    assert len({s.contact.tobytes() for s in schedules}) == len(schedules)
+    for schedule in schedules:
+        stamp = seconds_to_stamp(schedule.t0 + 0.001)
+        expected = point_by_point(schedule, stamp)
+        sent = reused.fill(schedule, stamp)
+        assert sent == expected
+        assert deserialize_message(serialize_message(sent), JointTrajectory) == expected
+        assert encode(schedule) == point_by_point(schedule, seconds_to_stamp(schedule.t0))
 
 
 def test_sole_order_is_read_by_name():

@@ -82,6 +82,10 @@ class GaitSchedulerNode(Node):
                                                   qos.COMMAND)
         self.command_pub = self.create_publisher(TwistStamped, "/gait/cmd_vel_filtered",
                                                  qos.COMMAND)
+        # Both messages are refilled every tick (publish serialises them at once).
+        self._schedule_msg = contact_schedule_msg.ContactScheduleMessage()
+        self._command_msg = TwistStamped()
+        self._command_msg.header.frame_id = "torso"
         # Only the newest request counts: a flood of /cmd_vel then costs one take per
         # wake-up instead of a callback per message, and cannot starve the ticks.
         self.create_subscription(Twist, "/cmd_vel", self._on_cmd_vel, LATEST_COMMAND)
@@ -189,10 +193,9 @@ class GaitSchedulerNode(Node):
         command = self.filter.step(t)
         schedule = self.scheduler.step(GaitObservation(command, self._measured(t)), t)
         stamp = seconds_to_stamp(t)
-        self.schedule_pub.publish(contact_schedule_msg.encode(schedule, stamp))
-        out = TwistStamped()
+        self.schedule_pub.publish(self._schedule_msg.fill(schedule, stamp))
+        out = self._command_msg
         out.header.stamp = stamp
-        out.header.frame_id = "torso"
         out.twist.linear.x = command.command.vx
         out.twist.linear.y = command.command.vy
         out.twist.angular.z = command.command.wz

@@ -37,28 +37,46 @@ class ContactScheduleMessageError(ValueError):
     """A message that is not a valid contact schedule (the text says why)."""
 
 
+class ContactScheduleMessage:
+    """The schedule's JointTrajectory, one object refilled tick after tick.
+
+    Building the 26 points of a schedule per tick (each constructor and setter checks
+    its fields) cost about 0.35 ms of Python. Here the points, their ``time_from_start``
+    and their ``array('d')`` fields are made once per horizon layout; a fill writes the
+    schedule's values into those arrays in place.
+    """
+
+    def __init__(self):
+        self.msg = JointTrajectory()
+        self.msg.joint_names = list(SOLE_FRAMES)
+        self._layout: tuple[int, float] | None = None
+        self._columns: tuple[list[array], ...] = ()
+
+    def fill(self, schedule: ContactSchedule, stamp: Time | None = None) -> JointTrajectory:
+        """The message of ``schedule``, stamped ``stamp`` (default: its t0)."""
+        msg = self.msg
+        msg.header.stamp = seconds_to_stamp(schedule.t0) if stamp is None else stamp
+        if self._layout != (schedule.horizon, schedule.dt):
+            self._layout = (schedule.horizon, schedule.dt)
+            points = [JointTrajectoryPoint(
+                positions=[0.0, 0.0], velocities=[0.0, 0.0], effort=[0.0, 0.0],
+                time_from_start=seconds_to_duration(k * schedule.dt))
+                for k in range(schedule.horizon + 1)]
+            msg.points = points
+            self._columns = tuple([getattr(p, f) for p in points] for f in FIELDS)
+        for rows, values in zip(self._columns, (
+                schedule.contact, schedule.swing_vz, schedule.swing_progress), strict=True):
+            for row, (left, right) in zip(rows, np.asarray(values, dtype=float).tolist(),
+                                          strict=True):
+                row[0] = left
+                row[1] = right
+        return msg
+
+
 def encode(schedule: ContactSchedule, stamp: Time | None = None) -> JointTrajectory:
-    """The message of ``schedule``, stamped ``stamp`` (default: its t0)."""
-    msg = JointTrajectory()
-    msg.header.stamp = seconds_to_stamp(schedule.t0) if stamp is None else stamp
-    msg.joint_names = list(SOLE_FRAMES)
-    # array('d') fields go into the message as they are; lists are checked per element.
-    columns = [np.ascontiguousarray(a, dtype=np.float64) for a in
-               (schedule.contact, schedule.swing_vz, schedule.swing_progress)]
-    points = []
-    for k in range(schedule.horizon + 1):
-        point = JointTrajectoryPoint()
-        point.positions, point.velocities, point.effort = (_doubles(c[k]) for c in columns)
-        point.time_from_start = seconds_to_duration(k * schedule.dt)
-        points.append(point)
-    msg.points = points
-    return msg
-
-
-def _doubles(row: np.ndarray) -> array:
-    out = array("d")
-    out.frombytes(row.tobytes())
-    return out
+    """A new message of ``schedule``, stamped ``stamp`` (default: its t0); see
+    :class:`ContactScheduleMessage`, which the gait scheduler reuses."""
+    return ContactScheduleMessage().fill(schedule, stamp)
 
 
 def decode(msg: JointTrajectory, horizon_nodes: int | None = None,
@@ -79,13 +97,16 @@ def decode(msg: JointTrajectory, horizon_nodes: int | None = None,
         raise ContactScheduleMessageError(f"{len(points)} points: a schedule needs >= 2")
     arrays = {}
     for field in FIELDS:
-        rows = [getattr(pt, field) for pt in points]
-        bad = [k for k, row in enumerate(rows) if len(row) != len(names)]
-        if bad:
-            raise ContactScheduleMessageError(
-                f"point {bad[0]} has {len(rows[bad[0]])} {field}, not {len(names)}")
-        arrays[field] = np.array(rows, dtype=float).reshape(len(points), len(names))[:, order]
-        if not np.all(np.isfinite(arrays[field])):
+        # One flat array('d') of all rows: np.array of a list of rows is 5x slower.
+        flat = array("d")
+        for k, pt in enumerate(points):
+            row = getattr(pt, field)
+            if len(row) != len(names):
+                raise ContactScheduleMessageError(
+                    f"point {k} has {len(row)} {field}, not {len(names)}")
+            flat.extend(row)
+        arrays[field] = np.frombuffer(flat).reshape(len(points), len(names))[:, order]
+        if not np.isfinite(arrays[field]).all():
             raise ContactScheduleMessageError(f"non-finite {field}")
     if not np.all((arrays["positions"] == 0.0) | (arrays["positions"] == 1.0)):
         raise ContactScheduleMessageError("contact flags (positions) must be 0.0 or 1.0")
