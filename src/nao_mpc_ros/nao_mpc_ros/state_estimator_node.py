@@ -54,6 +54,7 @@ from nao_locomotion.estimation import (
 from nao_locomotion.model import MOTOR_JOINTS
 from nao_locomotion.parameters import Param, build, param, same_param, schema
 from nao_locomotion.stack_timing import StackTiming
+from nao_mpc_ros.estimator_messages import OdometryMessage
 from nao_ros_common import contacts_msg, qos
 from nao_ros_common.conversions import stamp_to_seconds
 from nao_ros_common.message_checks import joint_state_problem
@@ -87,10 +88,6 @@ STREAMS = ("joint_states", "imu", "l_foot", "r_foot")
 THROTTLE = 2.0
 
 
-def _block(cov: np.ndarray | None) -> np.ndarray:
-    return np.zeros((3, 3)) if cov is None else np.asarray(cov, dtype=float).reshape(3, 3)
-
-
 def _imu_covariance(values) -> np.ndarray | None:
     """The 3x3 covariance of an Imu field, None when unknown (element 0 = -1)."""
     cov = np.asarray(values, dtype=float).reshape(3, 3)
@@ -106,6 +103,8 @@ class StateEstimatorNode(Node):
         self.odom_pub = self.create_publisher(Odometry, "/state_estimate/odom", qos.SENSOR)
         self.contact_pub = self.create_publisher(JointState, "/state_estimate/contacts",
                                                  qos.SENSOR)
+        self._odom_msg = OdometryMessage()
+        self._contacts_msg = contacts_msg.ContactsMessage()
         sensor_in = QoSProfile(depth=self.params["sensor_queue_depth"],
                                reliability=qos.SENSOR.reliability, history=qos.SENSOR.history)
         self.create_subscription(JointState, "/joint_states",
@@ -185,26 +184,7 @@ class StateEstimatorNode(Node):
         self._published += 1
 
     def _publish(self, s: BaseState, stamp, gyro_cov: np.ndarray | None) -> None:
-        odom = Odometry()
-        odom.header.stamp = stamp
-        odom.header.frame_id = "odom"
-        odom.child_frame_id = "torso"
-        pose = odom.pose.pose
-        pose.position.x, pose.position.y, pose.position.z = (float(x) for x in s.position)
-        (pose.orientation.x, pose.orientation.y, pose.orientation.z,
-         pose.orientation.w) = (float(x) for x in s.orientation)
-        lin, ang = odom.twist.twist.linear, odom.twist.twist.angular
-        lin.x, lin.y, lin.z = (float(x) for x in s.linear_velocity_torso)
-        ang.x, ang.y, ang.z = (float(x) for x in s.angular_velocity_torso)
-        pose_cov = np.zeros((6, 6))
-        pose_cov[:3, :3] = s.position_covariance
-        pose_cov[3:, 3:] = _block(s.orientation_covariance)
-        twist_cov = np.zeros((6, 6))
-        twist_cov[:3, :3] = s.velocity_covariance_torso
-        twist_cov[3:, 3:] = _block(gyro_cov)
-        odom.pose.covariance = pose_cov.ravel().tolist()
-        odom.twist.covariance = twist_cov.ravel().tolist()
-        self.odom_pub.publish(odom)
+        self.odom_pub.publish(self._odom_msg.fill(s, stamp, gyro_cov))
 
     def _publish_contacts(self, s: BaseState, stamp, index: int) -> None:
         # Every sample would be 100 messages/s for a 50 Hz reader: on change and per period.
@@ -212,7 +192,7 @@ class StateEstimatorNode(Node):
         if self._contacts_sent == (flags, index):
             return
         self._contacts_sent = (flags, index)
-        self.contact_pub.publish(contacts_msg.encode(s.contact, s.sole_normal_force, stamp))
+        self.contact_pub.publish(self._contacts_msg.fill(flags, s.sole_normal_force, stamp))
 
     def _check_streams(self) -> None:
         now = time.monotonic()

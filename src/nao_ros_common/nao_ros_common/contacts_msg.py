@@ -9,10 +9,11 @@ estimator used (1.0 stance, 0.0 swing); ``effort`` = measured normal force (N);
 
 from __future__ import annotations
 
+import math
+from array import array
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numpy as np
 from builtin_interfaces.msg import Time
 from sensor_msgs.msg import JointState
 
@@ -33,14 +34,28 @@ class SoleContacts:
     normal_force: tuple[float, float]
 
 
+class ContactsMessage:
+    """The contacts' JointState, one object refilled sample after sample."""
+
+    def __init__(self):
+        self.msg = JointState()
+        self.msg.name = list(SOLE_FRAMES)
+
+    def fill(self, contact: Sequence[bool], normal_force: Sequence[float],
+             stamp: Time) -> JointState:
+        """The message of per-sole (left, right) contact flags and normal forces (N)."""
+        msg = self.msg
+        msg.header.stamp = stamp
+        # array('d') goes into the message as it is; a list is checked element by element.
+        msg.position = array("d", [1.0 if c else 0.0 for c in contact])
+        msg.effort = array("d", [float(f) for f in normal_force])
+        return msg
+
+
 def encode(contact: Sequence[bool], normal_force: Sequence[float], stamp: Time) -> JointState:
-    """The message of per-sole (left, right) contact flags and normal forces (N)."""
-    msg = JointState()
-    msg.header.stamp = stamp
-    msg.name = list(SOLE_FRAMES)
-    msg.position = [1.0 if c else 0.0 for c in contact]
-    msg.effort = [float(f) for f in normal_force]
-    return msg
+    """A new message of per-sole (left, right) contact flags and normal forces (N); see
+    :class:`ContactsMessage`, which the estimator reuses."""
+    return ContactsMessage().fill(contact, normal_force, stamp)
 
 
 def decode(msg: JointState) -> SoleContacts:
@@ -52,17 +67,18 @@ def decode(msg: JointState) -> SoleContacts:
     names = list(msg.name)
     if sorted(names) != sorted(SOLE_FRAMES):
         raise ContactsMessageError(f"names {names} are not {list(SOLE_FRAMES)}")
-    for field in ("position", "effort"):
-        if len(getattr(msg, field)) != len(names):
+    position, effort = msg.position, msg.effort
+    for field, values in (("position", position), ("effort", effort)):
+        if len(values) != len(names):
             raise ContactsMessageError(
-                f"{len(getattr(msg, field))} {field} values for {len(names)} names")
+                f"{len(values)} {field} values for {len(names)} names")
+    # Two values: plain floats, not numpy, at the rate of the estimator's messages.
     order = [names.index(s) for s in SOLE_FRAMES]
-    flags = np.asarray(msg.position, dtype=float)[order]
-    forces = np.asarray(msg.effort, dtype=float)[order]
-    if not np.all((flags == 0.0) | (flags == 1.0)):
-        raise ContactsMessageError(f"contact flags {flags.tolist()} must be 0.0 or 1.0")
-    if not np.all(np.isfinite(forces)):
+    flags = [float(position[i]) for i in order]
+    forces = [float(effort[i]) for i in order]
+    if not all(f in (0.0, 1.0) for f in flags):
+        raise ContactsMessageError(f"contact flags {flags} must be 0.0 or 1.0")
+    if not all(math.isfinite(f) for f in forces):
         raise ContactsMessageError("non-finite normal force")
     return SoleContacts(stamp_to_seconds(msg.header.stamp),
-                        (bool(flags[0]), bool(flags[1])),
-                        (float(forces[0]), float(forces[1])))
+                        (flags[0] == 1.0, flags[1] == 1.0), (forces[0], forces[1]))
