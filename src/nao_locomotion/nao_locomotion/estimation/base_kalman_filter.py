@@ -28,6 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 
 _I3 = np.eye(3)
+_I12 = np.eye(12)
+_P_ROWS, _V_COLS = np.arange(0, 3), np.arange(3, 6)
+_DIAG = np.arange(12)
 
 
 @dataclass(frozen=True)
@@ -62,6 +65,14 @@ class BaseKalmanFilter:
         self.x = np.zeros(12)
         self.P = np.eye(12)
         self._models: dict[tuple[bool, bool], tuple[np.ndarray, np.ndarray]] = {}
+        # predict's A and Q, refilled per call; Q's diagonal per unit dt by stance pattern.
+        self._transition = np.eye(12)
+        self._process_noise = np.zeros((12, 12))
+        self._process_rates = {
+            (left, right): np.repeat([noise.position**2, noise.accel**2,
+                                      (noise.stance_foot if left else noise.swing_foot)**2,
+                                      (noise.stance_foot if right else noise.swing_foot)**2], 3)
+            for left in (False, True) for right in (False, True)}
 
     def initialize(self, position: np.ndarray, soles_world: np.ndarray,
                    position_std: float = 1e-3, velocity_std: float = 0.05) -> None:
@@ -86,16 +97,13 @@ class BaseKalmanFilter:
     def predict(self, specific_force_world: np.ndarray, dt: float,
                 stance: np.ndarray) -> None:
         """Propagate by ``dt`` (s) with the specific force ``R f`` (m/s^2, world)."""
-        n = self.noise
         a = specific_force_world + self.gravity
         self.x[0:3] += self.x[3:6] * dt + 0.5 * a * dt * dt
         self.x[3:6] += a * dt
-        A = np.eye(12)
-        A[0:3, 3:6] = dt * _I3
-        q_feet = [(n.stance_foot if c else n.swing_foot) ** 2 * dt for c in stance]
-        Q = np.diag(np.concatenate([np.full(3, n.position**2 * dt),
-                                    np.full(3, n.accel**2 * dt),
-                                    np.full(3, q_feet[0]), np.full(3, q_feet[1])]))
+        A = self._transition
+        A[_P_ROWS, _V_COLS] = dt
+        Q = self._process_noise
+        Q[_DIAG, _DIAG] = self._process_rates[(bool(stance[0]), bool(stance[1]))] * dt
         self.P = A @ self.P @ A.T + Q
 
     def update(self, rel_soles_world: np.ndarray, base_velocity_from_sole: np.ndarray,
@@ -122,7 +130,7 @@ class BaseKalmanFilter:
         S = H @ self.P @ H.T + R
         K = np.linalg.solve(S, H @ self.P).T
         self.x = self.x + K @ innovation
-        ikh = np.eye(12) - K @ H
+        ikh = _I12 - K @ H
         # Joseph form: keeps P symmetric positive definite over long runs.
         self.P = ikh @ self.P @ ikh.T + K @ R @ K.T
 

@@ -10,16 +10,19 @@ walk ``rate_noise * sqrt(t)``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
 def roll_pitch(R: np.ndarray) -> tuple[float, float]:
     """Roll and pitch (rad, Z-Y-X Euler) of rotation matrix ``R`` (body -> world)."""
-    return float(np.arctan2(R[2, 1], R[2, 2])), float(np.arcsin(np.clip(-R[2, 0], -1.0, 1.0)))
+    r20, r21, r22 = R[2].tolist()
+    return math.atan2(r21, r22), math.asin(min(max(-r20, -1.0), 1.0))
 
 
 def yaw_rotation(psi: float) -> np.ndarray:
-    c, s = np.cos(psi), np.sin(psi)
+    c, s = math.cos(psi), math.sin(psi)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
@@ -48,16 +51,17 @@ class GyroYaw:
         if self._t is None or self._t0 is None:
             return 0.0
         t = self._t - self._t0
-        return float(np.hypot(self.bias_std * t, self.rate_noise * np.sqrt(t)))
+        return float(np.hypot(self.bias_std * t, self.rate_noise * math.sqrt(t)))
 
     def step(self, R_level: np.ndarray, omega: np.ndarray, t: float) -> np.ndarray:
         """Torso orientation (3, 3) from the roll/pitch-only ``R_level`` (zero yaw) and
         the gyro ``omega`` (rad/s, torso axes) at ``t`` (s)."""
         roll, pitch = roll_pitch(R_level)
-        rate = (np.sin(roll) * omega[1] + np.cos(roll) * omega[2]) / max(np.cos(pitch), 1e-3)
+        _, wy, wz = np.asarray(omega, dtype=float).tolist()
+        rate = (math.sin(roll) * wy + math.cos(roll) * wz) / max(math.cos(pitch), 1e-3)
         if self._t is None:
             self._t0 = t
         elif t > self._t:
             self.yaw += 0.5 * (rate + self._rate) * (t - self._t)
-        self._rate, self._t = float(rate), t
+        self._rate, self._t = rate, t
         return yaw_rotation(self.yaw) @ R_level

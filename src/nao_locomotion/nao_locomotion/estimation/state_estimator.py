@@ -27,6 +27,7 @@ soles' midpoint above ``initial_feet_center`` (world x, y).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -163,10 +164,15 @@ class BaseState:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (..., 3) arrays (np.cross is slow on small arrays)."""
-    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
-                     a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
-                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+    """Row-wise cross product of two (2, 3) arrays, or of one (3,) row with each of b's.
+
+    Plain floats: numpy costs a microsecond per operation on arrays this small.
+    """
+    rows_a = a.tolist()
+    if not isinstance(rows_a[0], list):
+        rows_a = [rows_a, rows_a]
+    return np.array([[ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx]
+                     for (ax, ay, az), (bx, by, bz) in zip(rows_a, b.tolist(), strict=True)])
 
 
 def rotation_from_quaternion(q_xyzw: np.ndarray) -> np.ndarray:
@@ -195,6 +201,8 @@ class StateEstimator:
             kinematic_position=p.kinematic_position_noise,
             kinematic_velocity=p.kinematic_velocity_noise,
             foot_height=p.foot_height_noise), gravity=p.gravity)
+        self._sole_lower = self.kinematics.sole_lower.tolist()
+        self._sole_upper = self.kinematics.sole_upper.tolist()
         self.reset()
 
     def reset(self) -> None:
@@ -274,13 +282,13 @@ class StateEstimator:
         cop = np.zeros((2, 3))
         if obs.sole_torque is None:
             return cop
-        force = np.asarray(obs.sole_normal_force, dtype=float)
-        torque = np.asarray(obs.sole_torque, dtype=float).reshape(2, 2)
-        for i in range(2):
-            if force[i] > self.params.contact_off_force:
-                xy = np.array([-torque[i, 1], torque[i, 0]]) / force[i]
-                cop[i, :2] = np.clip(xy, self.kinematics.sole_lower[i],
-                                     self.kinematics.sole_upper[i])
+        forces = np.asarray(obs.sole_normal_force, dtype=float).tolist()
+        torques = np.asarray(obs.sole_torque, dtype=float).reshape(2, 2).tolist()
+        lower, upper = self._sole_lower, self._sole_upper
+        for i, (force, (tx, ty)) in enumerate(zip(forces, torques, strict=True)):
+            if force > self.params.contact_off_force:
+                cop[i, 0] = min(max(-ty / force, lower[i][0]), upper[i][0])
+                cop[i, 1] = min(max(tx / force, lower[i][1]), upper[i][1])
         return cop
 
     def _initial_position(self, rel_world: np.ndarray, stance: np.ndarray) -> np.ndarray:
@@ -305,15 +313,18 @@ class StateEstimator:
             arrays["joint velocities"] = obs.joint_velocities
         if obs.sole_torque is not None:
             arrays["sole torques"] = obs.sole_torque
-        for name, value in arrays.items():
-            if not np.all(np.isfinite(np.asarray(value, dtype=float))):
-                return f"non-finite {name}"
+        flat = [np.ravel(np.asarray(value, dtype=float)) for value in arrays.values()]
+        # One test for the whole sample; the loop only names the culprit.
+        if not np.isfinite(np.concatenate(flat)).all():
+            for name, values in zip(arrays, flat, strict=True):
+                if not np.isfinite(values).all():
+                    return f"non-finite {name}"
         if len(obs.joint_positions) != len(obs.joint_names):
             return "joint positions and names differ in length"
         if obs.joint_velocities is not None and len(obs.joint_velocities) != len(
                 obs.joint_names):
             return "joint velocities and names differ in length"
-        norm = float(np.linalg.norm(obs.imu_orientation))
+        norm = math.sqrt(sum(c * c for c in np.ravel(obs.imu_orientation).tolist()))
         if not 0.9 < norm < 1.1:
             return f"IMU quaternion norm {norm:.3g} is not 1"
         return ""
