@@ -250,8 +250,10 @@ class StateEstimator:
         kf = self.filter
         if t_last is not None and not restart:
             kf.predict(R @ f_torso, t - t_last, stance)
-            jump = np.linalg.norm(kf.soles - kf.position - rel_world, axis=1)
-            restart = bool(np.any(jump[stance] > self.params.max_kinematic_jump))
+            offset = kf.x[6:12].reshape(2, 3) - kf.x[0:3] - rel_world
+            jump = np.sqrt(np.add.reduce(offset * offset, axis=1)).tolist()
+            restart = any(loaded and d > self.params.max_kinematic_jump
+                          for loaded, d in zip(stance.tolist(), jump, strict=True))
         if restart:
             kf.initialize(self._initial_position(rel_world, stance), np.zeros((2, 3)))
             kf.x[6:12] = (kf.x[0:3] + rel_world).ravel()
@@ -260,10 +262,11 @@ class StateEstimator:
         Pv = kf.P[3:6, 3:6]
         orientation_cov = (None if obs.orientation_covariance is None
                            else np.asarray(obs.orientation_covariance, dtype=float).copy())
+        yaw_std = 0.0 if gyro_yaw is None else gyro_yaw.yaw_std
         if gyro_yaw is not None and orientation_cov is not None:
             # The yaw is the integrated one, not the IMU's (which may have none).
             orientation_cov[2, :] = orientation_cov[:, 2] = 0.0
-            orientation_cov[2, 2] = gyro_yaw.yaw_std ** 2
+            orientation_cov[2, 2] = yaw_std ** 2
         self._last = BaseState(
             t=t, valid=True, position=kf.position,
             orientation=quaternion_from_rotation(R),
@@ -273,7 +276,7 @@ class StateEstimator:
             soles_world=kf.soles, position_covariance=kf.P[0:3, 0:3].copy(),
             velocity_covariance_world=Pv.copy(), velocity_covariance_torso=R.T @ Pv @ R,
             orientation_covariance=orientation_cov,
-            yaw_std=0.0 if gyro_yaw is None else gyro_yaw.yaw_std,
+            yaw_std=yaw_std,
             restarted=restart)
         return self._last
 
