@@ -5,8 +5,9 @@ subscriber) and their callbacks are called directly, without an executor, so the
 are the CPU of each node's own work per tick or sample:
 
 * gait, per 20 ms tick while walking at 0.2 m/s: ``scheduler_step`` (the core's schedule
-  sampling), ``encode`` (the JointTrajectory of the schedule), ``node_tick`` (the node's
-  whole tick: command filter, scheduler, both messages, publish);
+  sampling), ``schedule_message`` (the schedule's JointTrajectory, refilled as the node
+  does), ``node_tick`` (the node's whole tick: command filter, scheduler, both messages,
+  publish);
 * estimator, per 100 Hz sensor sample of the simulator's ``nao`` profile standing on hold:
   ``estimator_step`` (the core), ``node_sample`` (the node's four sensor callbacks of
   one sample: checks, matching, step, odometry and contacts messages, publish).
@@ -64,6 +65,7 @@ def _timed(calls) -> list[float]:
 def gait_figures() -> dict:
     command_filter = VelocityCommandFilter()
     core = GaitScheduler()
+    schedule_message = contact_schedule_msg.ContactScheduleMessage()
     node = GaitSchedulerNode()
     step, encode, tick, baseline = [], [], [], []
     try:
@@ -76,7 +78,7 @@ def gait_figures() -> dict:
             schedule = core.step(observation, t)
             step.append(time.perf_counter() - start)
             start = time.perf_counter()
-            msg = contact_schedule_msg.encode(schedule, seconds_to_stamp(t))
+            msg = schedule_message.fill(schedule, seconds_to_stamp(t))
             encode.append(time.perf_counter() - start)
             start = time.perf_counter()
             node._tick(t)
@@ -87,7 +89,7 @@ def gait_figures() -> dict:
             baseline.append(time.perf_counter() - start)
     finally:
         node.destroy_node()
-    return {"ticks": TICKS, "scheduler_step": _stats(step), "encode": _stats(encode),
+    return {"ticks": TICKS, "scheduler_step": _stats(step), "schedule_message": _stats(encode),
             "node_tick": _stats(tick), "baseline_deserialize_schedule": _stats(baseline),
             "node_tick_to_baseline_ratio": round(
                 float(np.median(tick) / np.median(baseline)), 2)}
