@@ -16,23 +16,39 @@ Figures (one JSON line):
   per step of both profiles (``core_step_cpu_us``: process time, less sensitive to
   other processes than wall time), and ``core_step_cpu_us_held``: the ``ideal`` core
   with the whole-body feed-forward held for the 10 ms DCM cycle (``feedforward_period``,
-  as the ``nao`` profile does).
+  as the ``nao`` profile does);
+* ``walk_*``: the walking closed loop replayed. The in-process stack (:class:`StackLoop`,
+  lockstep) stands 1 s and walks 0.2 m/s for ``--walk-seconds`` of sim time per
+  profile while a :class:`CommandLog` records the low level's commands; a fresh
+  simulator of that profile then replays them (the same run, without the MPC),
+  observed at 100 Hz as the node publishes. Per physics step (observations included):
+  CPU time (``walk_cpu_us_<profile>``), wall time median / p95, the share of a core at
+  a real-time factor of 1 (``walk_core_share_<profile>``), the ratio to bare
+  ``mj_step`` of the same model in the same process (``walk_over_bare_<profile>``), and
+  the observation's own wall time (``walk_observation_us_<profile>``, per call).
+
+``--skip-node`` leaves out the node figure (it starts a process); ``--walk-only`` prints
+only the walking replay.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import pathlib
 import signal
 import subprocess
 import time
+from dataclasses import replace
 
 import mujoco
 import numpy as np
 
+from nao_locomotion.loop.stack_loop import LoopParams, StackLoop
 from nao_locomotion.model import MOTOR_JOINTS
 from nao_locomotion.sim import LowLevelParams, SimParams, Simulator
+from nao_locomotion.sim.command_log import CommandLog
 from nao_locomotion.sim.profiles import sim_profile
 
 SIM_SECONDS = 3.0
@@ -76,6 +92,65 @@ def core_torque(sim: Simulator) -> tuple[float, np.ndarray]:
             step_times.append(time.perf_counter() - t0)
     sim.cpu_per_step = (time.process_time() - cpu) / len(step_times)
     return SIM_SECONDS / (time.perf_counter() - start), np.array(step_times)
+
+
+def record_walk(params: SimParams, seconds: float) -> CommandLog:
+    """The low level's commands of the in-process stack standing 1 s, then walking 0.2 m/s."""
+    loop_params = LoopParams(sim=params)
+    if not params.imu.measures_yaw:  # an IMU without yaw: the estimator integrates it
+        loop_params = replace(loop_params, estimator=replace(loop_params.estimator,
+                                                             yaw_source="gyro"))
+    loop = StackLoop(loop_params)
+    log = CommandLog()
+    log.record(loop.sim)
+    records = loop.run(seconds, lambda t: (0.2 if t >= 1.0 else 0.0, 0.0, 0.0))
+    if records[-1].fallen:
+        raise RuntimeError("the recorded walk fell")
+    return log
+
+
+def replay_walk(params: SimParams, log: CommandLog, seconds: float) -> dict[str, float]:
+    """Per-step figures of replaying ``log`` (see the module docstring)."""
+    # The recording simulator was reset by its constructor and by StackLoop's.
+    sim = Simulator(params)
+    sim.reset()
+    sim.observation()
+    walls, obs_walls = [], []
+    last = [time.perf_counter()]
+
+    def after_step(s: Simulator) -> None:
+        if s.step_count % 10 == 0:
+            t0 = time.perf_counter()
+            s.observation()
+            obs_walls.append(time.perf_counter() - t0)
+        now = time.perf_counter()
+        walls.append(now - last[0])
+        last[0] = now
+
+    n = round(seconds / sim.dt)
+    cpu = time.process_time()
+    last[0] = time.perf_counter()
+    log.replay(sim, n, after_step)
+    cpu_us = (time.process_time() - cpu) / n * 1e6
+    bare_us = 1e6 * sim.dt / bare_mujoco_rtf(sim)
+    walls_us = 1e6 * np.array(walls)
+    return {"cpu_us": round(cpu_us, 1),
+            "wall_us_median": round(float(np.median(walls_us)), 1),
+            "wall_us_p95": round(float(np.percentile(walls_us, 95)), 1),
+            "core_share": round(cpu_us * 1e-6 / sim.dt, 3),
+            "bare_us": round(bare_us, 1),
+            "over_bare": round(cpu_us / bare_us, 2),
+            "observation_us": round(float(np.median(obs_walls)) * 1e6, 1),
+            "fallen": sim.observation().fallen}
+
+
+def walk_figures(seconds: float) -> dict:
+    out = {"walk_seconds": seconds}
+    for name in ("nao", "ideal"):
+        params = sim_profile(name)
+        figures = replay_walk(params, record_walk(params, seconds), seconds)
+        out.update({f"walk_{k}_{name}": v for k, v in figures.items()})
+    return out
 
 
 def node_rtf(window: float = 4.0) -> float:
@@ -127,6 +202,17 @@ def _sensor_topics():
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--walk-seconds", type=float, default=6.0,
+                        help="sim seconds of the recorded walk per profile (default 6)")
+    parser.add_argument("--skip-node", action="store_true", help="no node figure")
+    parser.add_argument("--walk-only", action="store_true",
+                        help="only the walking replay figures")
+    args = parser.parse_args()
+    walk = walk_figures(args.walk_seconds)
+    if args.walk_only:
+        print(json.dumps({"bench": "sim", **walk}))
+        return
     sim = Simulator(SimParams(low_level=LowLevelParams(control_mode="torque")))
     bare = bare_mujoco_rtf(sim)
     hold = core_hold_rtf()
@@ -136,7 +222,7 @@ def main() -> None:
     held = Simulator(SimParams(low_level=LowLevelParams(control_mode="torque",
                                                         feedforward_period=0.01)))
     core_torque(held)
-    node = node_rtf()
+    node = float("nan") if args.skip_node else node_rtf()
     print(json.dumps({
         "bench": "sim",
         "sim_seconds": SIM_SECONDS,
@@ -156,6 +242,7 @@ def main() -> None:
         "node_over_bare": round(node / bare, 3),
         "fallen": sim.observation().fallen,
         "fallen_nao": nao.observation().fallen,
+        **walk,
     }))
 
 
