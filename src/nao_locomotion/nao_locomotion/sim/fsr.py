@@ -25,6 +25,8 @@ import numpy as np
 
 #: Contact points farther than this above the sole plane (m) do not load the pads.
 SOLE_TOLERANCE = 0.003
+#: Weight of the total-force row over the moment rows when the CoP lies beyond the pads.
+_TOTAL_WEIGHT = 1e3
 
 
 def sole_contacts(model: mujoco.MjModel, data: mujoco.MjData, geom: int, site: int
@@ -73,9 +75,19 @@ class FsrArray:
         self.positions = np.asarray(positions, dtype=float)[:, :2]
         self._A = np.vstack([np.ones(4), self.positions.T])
         self._pinv = np.linalg.pinv(self._A)
-        self._triples = [(list(s), np.linalg.inv(self._A[:, list(s)]))
-                         for s in itertools.combinations(range(4), 3)]
-        self._subsets = [list(s) for k in (2, 1) for s in itertools.combinations(range(4), k)]
+        triples = [list(s) for s in itertools.combinations(range(4), 3)]
+        self._triple_pads = np.array(triples)
+        self._triple_inv = np.array([np.linalg.inv(self._A[:, s]) for s in triples])
+        # Beyond the pads: the total-force row weighted first, then the moment rows in
+        # least squares; the weighted pseudo-inverses of the constant pad matrices.
+        weight = np.diag([_TOTAL_WEIGHT, 1.0, 1.0])
+        self._subsets = [[list(s) for s in itertools.combinations(range(4), k)]
+                         for k in (2, 1)]
+        #: per subset size: (m, k, 3) weighted pseudo-inverses, (m, 2, k) moment rows
+        self._subset_solve = [np.array([np.linalg.pinv(weight @ self._A[:, s]) @ weight
+                                        for s in group]) for group in self._subsets]
+        self._subset_moments = [np.array([self._A[1:, s] for s in group])
+                                for group in self._subsets]
 
     def forces(self, points: np.ndarray, contact_forces: np.ndarray) -> np.ndarray:
         """Pad forces (4,) in N from contacts (sole frame) as the module docstring says."""
@@ -90,35 +102,39 @@ class FsrArray:
         f = self._pinv @ b
         if f.min() >= 0.0:
             return f
-        best = None
-        for subset, inverse in self._triples:
-            sol = inverse @ b
-            if sol.min() >= 0.0 and (best is None or sol @ sol < best[1] @ best[1]):
-                best = (subset, sol)
-        if best is None:
+        # The best of the four pad triples: the smallest norm among those that do not pull
+        # (the first of equal ones).
+        sols = self._triple_inv @ b
+        feasible = sols.min(axis=1) >= 0.0
+        if not feasible.any():
             return self._outside(b)
+        norms = np.where(feasible, np.einsum("ij,ij->i", sols, sols), np.inf)
+        best = int(np.argmin(norms))
         f = np.zeros(4)
-        f[best[0]] = best[1]
+        f[self._triple_pads[best]] = sols[best]
         return f
 
     def _outside(self, b: np.ndarray) -> np.ndarray:
-        # CoP beyond the pads: exact total, CoP as close as pairs or one pad can get.
-        best: tuple[list[int], np.ndarray] | None = None
-        best_err = np.inf
-        for subset in self._subsets:
-            A = self._A[:, subset]
-            # Total-force row first (weighted), then the moment rows in least squares.
-            W = np.diag([1e3, 1.0, 1.0])
-            sol, *_ = np.linalg.lstsq(W @ A, W @ b, rcond=None)
-            if sol.min() < 0.0:
-                continue
-            err = float(np.linalg.norm((A @ sol - b)[1:]))
+        # CoP beyond the pads: exact total, CoP as close as pairs or one pad can get. In
+        # order (pairs, then single pads), a subset replaces the best so far only when its
+        # error is smaller by more than 1e-12.
+        subsets, sols, errors = [], [], []
+        for group, solve, moments in zip(self._subsets, self._subset_solve,
+                                         self._subset_moments, strict=True):
+            sol = solve @ b
+            residual = np.einsum("mik,mk->mi", moments, sol) - b[1:]
+            subsets += group
+            sols += list(sol)
+            errors += np.where(sol.min(axis=1) < 0.0, np.inf,
+                               np.linalg.norm(residual, axis=1)).tolist()
+        best, best_err = None, np.inf
+        for i, err in enumerate(errors):
             if err < best_err - 1e-12:
-                best, best_err = (subset, sol), err
+                best, best_err = i, err
         # A single pad carries the (positive) total exactly: some subset always fits.
         assert best is not None
         f = np.zeros(4)
-        f[best[0]] = best[1]
+        f[subsets[best]] = sols[best]
         return f
 
     def sole_wrench(self, pad_forces: np.ndarray) -> np.ndarray:
