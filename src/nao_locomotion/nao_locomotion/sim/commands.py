@@ -87,6 +87,26 @@ class JointPlan:
         a = (1.0 - w) * self.a[k] + w * self.a[k + 1] if self.has_accel else self.a[k]
         return PlanSample(q, v, a)
 
+    def evaluate_into(self, t: float, q: np.ndarray, v: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`evaluate`'s positions and velocities at ``t`` written into ``q`` and
+        ``v`` (25,), which it returns (the same numbers, without allocating)."""
+        s = t - self.t0
+        times = self.times
+        if s <= times[0]:
+            q[:] = self.q[0]
+            v[:] = self.v[0]
+        elif s >= times[-1]:
+            q[:] = self.q[-1]
+            v[:] = 0.0
+        else:
+            k = int(np.searchsorted(times, s, side="right")) - 1
+            w = (s - times[k]) / (times[k + 1] - times[k])
+            for out, points in ((q, self.q), (v, self.v)):
+                np.multiply(1.0 - w, points[k], out=out)
+                out += w * points[k + 1]
+        return q, v
+
 
 def joint_plan(t0: float, joint_names: Sequence[str], times: Sequence[float],
                positions: Sequence[Sequence[float]], velocities: Sequence[Sequence[float]],

@@ -148,12 +148,17 @@ class LowLevelController:
         self.vmax, self.effort = limits.velocity[idx], limits.effort[idx]
         self.nominal = np.array([NOMINAL_JOINT_ANGLES.get(n, 0.0) for n in MOTOR_JOINTS])
         self.events: list[str] = []
-        self.torque_limit = self.effort.copy()
+        self.torque_limit = self.effort.copy()  # the property: also keeps its negative
         #: (25,) bool: the last step's torque was clipped
         self.saturated = np.zeros(len(self.effort), dtype=bool)
         self._delay_steps = round(self.params.transport_delay / dt)
         self._dcm_steps = max(1, round(self.params.dcm_period / dt))
         self._queue = np.zeros((self._delay_steps + 1, 5, len(MOTOR_JOINTS)))
+        self._direct = self._delay_steps == 0 and self.params.control_mode != "stiffness"
+        self._direct_command = np.zeros((5, len(MOTOR_JOINTS)))
+        self._work = np.zeros((2, len(MOTOR_JOINTS)))  # scratch of step()
+        self._servo_gains = np.array([self.params.servo_kp, self.params.servo_kd])[:, None]
+        self._torque_gains = np.array([self.params.torque_kp, self.params.torque_kd])[:, None]
         p = self.params
         self.fallback = OnboardFallback(
             self.nominal, p.fallback, p.fallback_settle_time, p.fallback_crouch_knee,
@@ -176,7 +181,10 @@ class LowLevelController:
         self._settled_reported = False
         self._steps = 0
         self._head = 0
-        self._ff_held: tuple[bool, float, np.ndarray] | None = None  # (holding, t, tau)
+        # The whole-body feed-forward held: torques (N·m), when computed, while holding?
+        self._ff_tau = np.zeros(len(MOTOR_JOINTS))
+        self._ff_time: float | None = None
+        self._ff_holding = False
 
     def accept_plan(self, t0: float, joint_names, times, positions, velocities,
                     accelerations, t_now: float) -> list[str]:
@@ -250,14 +258,35 @@ class LowLevelController:
                  if t - self.wrench_received[s] <= timeout}
         return fresh if len(fresh) == len(SOLE_FRAMES) else None
 
+    @property
+    def torque_limit(self) -> np.ndarray:
+        """(25,) N·m every torque is clipped to."""
+        return self._torque_limit
+
+    @torque_limit.setter
+    def torque_limit(self, value: np.ndarray) -> None:
+        self._torque_limit = np.asarray(value, dtype=float)
+        self._neg_torque_limit = -self._torque_limit
+
     def step(self, state: MotorState, t: float) -> np.ndarray:
         """Motor torques (25,) in N·m for the measured ``state`` at sim time ``t`` (s)."""
-        direct = self._delay_steps == 0 and self.params.control_mode != "stiffness"
-        kp, kd, target, v_ref, tau_ff = (self._command(state, t) if direct
-                                         else self._delayed(state, t))
-        tau = self.effort * (kp * (target - state.q) + kd * (v_ref - state.v)) + tau_ff
-        self.saturated = np.abs(tau) > self.torque_limit
-        return np.clip(tau, -self.torque_limit, self.torque_limit)
+        if self._direct:
+            command = self._direct_command
+            self._command(state, t, command)
+        else:
+            command = self._delayed(state, t)
+        kp, kd, target, v_ref, tau_ff = command
+        # effort * (kp (target - q) + kd (v_ref - v)) + tau_ff, in place.
+        tau, damping = self._work
+        np.subtract(target, state.q, out=tau)
+        np.multiply(kp, tau, out=tau)
+        np.subtract(v_ref, state.v, out=damping)
+        np.multiply(kd, damping, out=damping)
+        np.add(tau, damping, out=tau)
+        np.multiply(self.effort, tau, out=tau)
+        np.add(tau, tau_ff, out=tau)
+        self.saturated = np.abs(tau) > self._torque_limit
+        return np.minimum(np.maximum(tau, self._neg_torque_limit), self._torque_limit)
 
     def _delayed(self, state: MotorState, t: float) -> np.ndarray:
         """The command the boards hold now: computed ``transport_delay`` ago, refreshed
@@ -268,9 +297,7 @@ class LowLevelController:
         newest = self._head
         self._head = (self._head + 1) % len(self._queue)
         if refresh:
-            for row, value in zip(self._queue[self._head], self._command(state, t),
-                                  strict=True):
-                row[:] = value
+            self._command(state, t, self._queue[self._head])
         else:
             self._queue[self._head] = self._queue[newest]
         if self._steps == 0:
@@ -278,36 +305,50 @@ class LowLevelController:
         self._steps += 1
         return self._queue[(self._head + 1) % len(self._queue)]
 
-    def _command(self, state: MotorState, t: float) -> tuple:
-        """(kp, kd, q target, v target, feed-forward): gains per N·m of limit (1/rad,
-        s/rad), targets (rad, rad/s) and torque (N·m), each a number or (25,)."""
+    def _command(self, state: MotorState, t: float, out: np.ndarray) -> None:
+        """Write (kp, kd, q target, v target, feed-forward) into the rows of ``out``
+        (5, 25): gains per N·m of limit (1/rad, s/rad), targets (rad, rad/s) and torque
+        (N·m)."""
         self._promote(t)
         self._check_watchdog(state, t)
         p = self.params
         if self.holding:
             q_ref = self.fallback.step(state.q, t) if self.watchdog_tripped else self.hold_q
-            tau_ff = self._held_feedforward(t, True, lambda: self._static_feedforward(
-                q_ref, state.base_quat_xyzw))
-            return self._servo(q_ref + tau_ff / (p.servo_kp * self.effort))
+            if self._feedforward_due(t, True):
+                self._hold_feedforward(
+                    self._static_feedforward(q_ref, state.base_quat_xyzw), t, True)
+            self._servo(q_ref + self._ff_tau / (p.servo_kp * self.effort), out)
+            return
         assert self.plan is not None  # not holding
-        sample = self.plan.evaluate(t)
         offset = p.stiffness_offset if p.control_mode == "stiffness" else "planned"
         if offset == "none" or (p.control_mode == "position" and not p.position_feedforward):
-            return self._servo(sample.q)
-        tau_ff = self._held_feedforward(t, False, lambda: self._plan_feedforward(
-            sample, state.base_quat_xyzw, t, offset))
+            self._servo(self.plan.evaluate(t).q, out)
+            return
+        if self._feedforward_due(t, False):
+            sample = self.plan.evaluate(t)
+            self._hold_feedforward(
+                self._plan_feedforward(sample, state.base_quat_xyzw, t, offset), t, False)
+            q, v = sample.q, sample.v
+        else:
+            q, v = self.plan.evaluate_into(t, out[2], out[3])
         if p.control_mode != "torque":
-            return self._servo(sample.q + tau_ff / (p.servo_kp * self.effort))
-        return p.torque_kp, p.torque_kd, sample.q, sample.v, tau_ff
+            self._servo(q + self._ff_tau / (p.servo_kp * self.effort), out)
+            return
+        out[:2] = self._torque_gains
+        out[2] = q
+        out[3] = v
+        out[4] = self._ff_tau
 
-    def _held_feedforward(self, t: float, holding: bool, compute) -> np.ndarray:
-        """``compute()`` on the ``feedforward_period`` grid (and when hold starts or
-        ends), else the torques computed last."""
-        held, period = self._ff_held, self.params.feedforward_period
-        if (held is None or held[0] != holding or period <= 0.0
-                or t >= held[1] + period - 1e-9):
-            held = self._ff_held = (holding, t, compute())
-        return held[2]
+    def _feedforward_due(self, t: float, holding: bool) -> bool:
+        """Whether the whole-body feed-forward is recomputed at ``t``: on the
+        ``feedforward_period`` grid and when hold starts or ends (else the torques
+        computed last are held)."""
+        period = self.params.feedforward_period
+        return (self._ff_time is None or self._ff_holding != holding or period <= 0.0
+                or t >= self._ff_time + period - 1e-9)
+
+    def _hold_feedforward(self, tau: np.ndarray, t: float, holding: bool) -> None:
+        self._ff_tau, self._ff_time, self._ff_holding = tau, t, holding
 
     def _static_feedforward(self, q: np.ndarray, base_quat_xyzw) -> np.ndarray:
         wrenches = self.ff.static_wrenches(q, base_quat_xyzw)
@@ -326,5 +367,7 @@ class LowLevelController:
         v, a = (zero, zero) if offset == "static" else (sample.v, sample.a)
         return self.ff.torques(sample.q, v, a, base_quat_xyzw, wrenches)
 
-    def _servo(self, target: np.ndarray) -> tuple:
-        return self.params.servo_kp, self.params.servo_kd, target, 0.0, 0.0
+    def _servo(self, target: np.ndarray, out: np.ndarray) -> None:
+        out[:2] = self._servo_gains
+        out[2] = target
+        out[3:] = 0.0
