@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
-from nao_locomotion.sim.fsr import FsrArray
+from nao_locomotion.sim.fsr import FsrArray, contact_wrench
 
 PADS = np.array([[0.07025, 0.0299], [0.07025, -0.0231], [-0.03025, 0.0299],
                  [-0.02965, -0.0191]])
@@ -93,3 +93,12 @@ def test_pad_forces_equal_the_distribution_written_out_inside_and_beyond_the_pad
         branches["pads" if inside else "triple" if np.count_nonzero(got) == 3
                  else "outside"] += got.any()
     assert min(branches.values()) > 100, branches
+
+
+def test_contact_wrench_is_the_sum_of_the_forces_and_of_their_moments():
+    rng = np.random.default_rng(2)
+    points, forces = rng.normal(0, 0.05, (5, 3)), rng.normal(0, 10, (5, 3))
+    w = contact_wrench(points, forces)
+    assert w[:3] == pytest.approx(forces.sum(axis=0), abs=1e-12)
+    assert w[3:] == pytest.approx(np.cross(points, forces).sum(axis=0), abs=1e-12)
+    assert np.all(contact_wrench(np.zeros((0, 3)), np.zeros((0, 3))) == 0.0)

@@ -19,49 +19,57 @@ the sole plane.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
 
 #: Contact points farther than this above the sole plane (m) do not load the pads.
 SOLE_TOLERANCE = 0.003
+#: (p x f)_i = S[j, k] - S[k, j] with S = sum p f^T, (i, j, k) cyclic; flat indices of S.
+_CROSS_PLUS, _CROSS_MINUS = [5, 6, 1], [7, 2, 3]
 #: Weight of the total-force row over the moment rows when the CoP lies beyond the pads.
 _TOTAL_WEIGHT = 1e3
 
 
-def sole_contacts(model: mujoco.MjModel, data: mujoco.MjData, geom: int, site: int
-                  ) -> tuple[np.ndarray, np.ndarray]:
-    """Contacts acting on foot ``geom``: points and forces in the sole ``site`` frame.
+def sole_contacts(model: mujoco.MjModel, data: mujoco.MjData,
+                  feet: Sequence[tuple[int, int]]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Contacts acting on each foot of ``feet`` ((foot geom, sole site) pairs): points and
+    forces in that sole's site frame.
 
     Returns:
-        (points (k, 3) in m, forces (k, 3) in N on the foot), both in the sole frame.
+        per foot: (points (k, 3) in m, forces (k, 3) in N on the foot), in the sole frame.
     """
     contacts = data.contact
     g1, g2 = contacts.geom1, contacts.geom2
-    mine = np.flatnonzero((g1 == geom) | (g2 == geom))
-    if len(mine) == 0:
-        return np.zeros((0, 3)), np.zeros((0, 3))
-    rot = data.site_xmat[site].reshape(3, 3)
-    forces = np.empty((len(mine), 3))
-    buf = np.zeros(6)
-    frames = contacts.frame[mine].reshape(-1, 3, 3)
-    for k, i in enumerate(mine):
-        mujoco.mj_contactForce(model, data, int(i), buf)
-        # The contact frame's rows are world axes; the force acts from geom1 onto geom2.
-        forces[k] = buf[:3] @ frames[k]
-    forces[g1[mine] == geom] *= -1.0
-    points = (contacts.pos[mine] - data.site_xpos[site]) @ rot
-    return points, forces @ rot
+    touching = [(g1 == geom) | (g2 == geom) for geom, _ in feet]
+    mine = np.nonzero(np.logical_or.reduce(touching))[0]
+    wrenches = np.empty((len(mine), 6))
+    for k, i in enumerate(mine.tolist()):
+        mujoco.mj_contactForce(model, data, i, wrenches[k])
+    # The contact frame's rows are world axes; the force acts from geom1 onto geom2.
+    world = (wrenches[:, None, :3] @ contacts.frame[mine].reshape(-1, 3, 3))[:, 0]
+    pos, first = contacts.pos[mine], g1[mine]
+    out = []
+    for (geom, site), on_foot in zip(feet, touching, strict=True):
+        sel = on_foot[mine]
+        forces = world[sel]
+        forces[first[sel] == geom] *= -1.0
+        rot = data.site_xmat[site].reshape(3, 3)
+        out.append(((pos[sel] - data.site_xpos[site]) @ rot, forces @ rot))
+    return out
 
 
 def contact_wrench(points: np.ndarray, forces: np.ndarray) -> np.ndarray:
     """Full contact wrench (6,) ``[f, tau about the origin]`` of point forces (ground truth)."""
+    out = np.zeros(6)
     if len(points) == 0:
-        return np.zeros(6)
-    x, y, z = points.T
-    fx, fy, fz = forces.T
-    torque = [(y * fz - z * fy).sum(), (z * fx - x * fz).sum(), (x * fy - y * fx).sum()]
-    return np.concatenate([forces.sum(axis=0), torque])
+        return out
+    out[:3] = forces.sum(axis=0)
+    # sum of points x forces from the sum of their outer products (np.cross is slow)
+    s = (points.T @ forces).ravel()
+    out[3:] = s[_CROSS_PLUS] - s[_CROSS_MINUS]
+    return out
 
 
 class FsrArray:
@@ -74,6 +82,11 @@ class FsrArray:
     def __init__(self, positions: np.ndarray):
         self.positions = np.asarray(positions, dtype=float)[:, :2]
         self._A = np.vstack([np.ones(4), self.positions.T])
+        # Pad forces -> sole wrench [0, 0, f_z, tau_x, tau_y, 0].
+        self._to_wrench = np.zeros((4, 6))
+        self._to_wrench[:, 2] = 1.0
+        self._to_wrench[:, 3] = self.positions[:, 1]
+        self._to_wrench[:, 4] = -self.positions[:, 0]
         self._pinv = np.linalg.pinv(self._A)
         triples = [list(s) for s in itertools.combinations(range(4), 3)]
         self._triple_pads = np.array(triples)
@@ -94,11 +107,13 @@ class FsrArray:
         if len(points) == 0:
             return np.zeros(4)
         on_sole = points[:, 2] < SOLE_TOLERANCE
-        fn = np.clip(contact_forces[on_sole, 2], 0.0, None)
-        total = fn.sum()
-        if total <= 0.0:
+        fn = np.maximum(contact_forces[on_sole, 2], 0.0)
+        # [total, first moments about y and x]: (1, x, y) of each point weighted by fn.
+        moments = points[on_sole]
+        moments[:, 2] = 1.0
+        b = (fn @ moments)[[2, 0, 1]]
+        if b[0] <= 0.0:
             return np.zeros(4)
-        b = np.array([total, fn @ points[on_sole, 0], fn @ points[on_sole, 1]])
         f = self._pinv @ b
         if f.min() >= 0.0:
             return f
@@ -139,7 +154,4 @@ class FsrArray:
 
     def sole_wrench(self, pad_forces: np.ndarray) -> np.ndarray:
         """Sole-frame wrench (6,) ``[0, 0, f_z, tau_x, tau_y, 0]`` about the sole origin."""
-        fz = pad_forces.sum()
-        tau_x = pad_forces @ self.positions[:, 1]
-        tau_y = -(pad_forces @ self.positions[:, 0])
-        return np.array([0.0, 0.0, fz, tau_x, tau_y, 0.0])
+        return pad_forces @ self._to_wrench

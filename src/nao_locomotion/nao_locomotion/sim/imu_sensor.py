@@ -18,6 +18,7 @@ orientation, so the readings without the drift and yaw options equal the earlier
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -61,10 +62,12 @@ class ImuNoise:
 
 def level_quaternion(quat_wxyz: np.ndarray) -> np.ndarray:
     """The rotation with the roll and pitch of ``quat_wxyz`` (Z-Y-X Euler) and zero yaw."""
-    w, x, y, z = quat_wxyz
-    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    pitch = np.arcsin(np.clip(2.0 * (w * y - z * x), -1.0, 1.0))
-    cr, sr, cp, sp = np.cos(roll / 2), np.sin(roll / 2), np.cos(pitch / 2), np.sin(pitch / 2)
+    # Python floats and math: numpy's scalar functions are slow on single numbers.
+    w, x, y, z = (float(c) for c in quat_wxyz)
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    pitch = math.asin(min(max(2.0 * (w * y - z * x), -1.0), 1.0))
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
     return np.array([cr * cp, sr * cp, cr * sp, -sr * sp])
 
 
@@ -76,6 +79,8 @@ class ImuSensor:
         self.gravity_rotation = gravity_rotation  # quaternion wxyz world -> level, or None
         self._rng = np.random.default_rng(noise.noise_seed)
         self._drift_rng = np.random.default_rng([noise.noise_seed, 1])
+        self._gyro_bias = np.array(noise.gyro_bias, dtype=float)
+        self._accel_bias = np.array(noise.accel_bias, dtype=float)
         self.reset()
 
     def reset(self) -> None:
@@ -87,10 +92,10 @@ class ImuSensor:
     def read(self, gyro: np.ndarray, accel: np.ndarray, quat: np.ndarray, t: float):
         n = self.noise
         if n.gyro_noise_std or any(n.gyro_bias):
-            gyro = gyro + (np.asarray(n.gyro_bias)
+            gyro = gyro + (self._gyro_bias
                            + n.gyro_noise_std * self._rng.standard_normal(3))
         if n.accel_noise_std or any(n.accel_bias):
-            accel = accel + (np.asarray(n.accel_bias)
+            accel = accel + (self._accel_bias
                              + n.accel_noise_std * self._rng.standard_normal(3))
         if n.orientation_noise_std:
             rot = np.array([1.0, 0.0, 0.0, 0.0])
@@ -100,7 +105,7 @@ class ImuSensor:
             mujoco.mju_mulQuat(noisy, quat, rot)
             quat = noisy
         if n.gyro_bias_walk and self._t_last is not None and t > self._t_last:
-            self.drift = self.drift + n.gyro_bias_walk * np.sqrt(t - self._t_last) * (
+            self.drift = self.drift + n.gyro_bias_walk * math.sqrt(t - self._t_last) * (
                 self._drift_rng.standard_normal(3))
         self._t_last = t
         if n.gyro_bias_std or n.gyro_bias_walk:

@@ -49,7 +49,7 @@ class JointEncoders:
         self._count = 0
 
     def quantise(self, q: np.ndarray) -> np.ndarray:
-        return self.step * np.round(q / self.step)
+        return self.step * np.rint(q / self.step)  # np.round's own rounding, a ufunc
 
     def record(self, q: np.ndarray) -> None:
         """Take the true positions (rad) of the next physics step."""

@@ -37,12 +37,31 @@ class JointPlay:
         self.inertia = np.where(self.has_play, rotor_inertia, 1.0)
         if np.any(self.inertia <= 0.0):
             raise ValueError("a joint with play needs a positive rotor inertia")
+        # Only the joints with play have a state: the others always pass the torque.
+        self._joints = np.nonzero(self.has_play)[0]
+        self._half = self.half[self._joints]
+        self._inertia = self.inertia[self._joints]
         self.reset()
 
     def reset(self) -> None:
         """Motor sides in the middle of their gaps, at rest."""
-        self.theta = np.zeros_like(self.half)
-        self.omega = np.zeros_like(self.half)
+        self._theta = np.zeros(len(self._joints))
+        self._omega = np.zeros(len(self._joints))
+
+    @property
+    def theta(self) -> np.ndarray:
+        """(n,) motor-side angle in the gap relative to the joint (rad)."""
+        return self._full(self._theta)
+
+    @property
+    def omega(self) -> np.ndarray:
+        """(n,) its rate (rad/s)."""
+        return self._full(self._omega)
+
+    def _full(self, values: np.ndarray) -> np.ndarray:
+        out = np.zeros_like(self.half)
+        out[self._joints] = values
+        return out
 
     def engaged(self, tau: np.ndarray) -> np.ndarray:
         """(n,) bool: the motor torque ``tau`` passes to the joint (no play, or pushing)."""
@@ -52,14 +71,18 @@ class JointPlay:
     def step(self, tau: np.ndarray, a_joint: np.ndarray, dt: float) -> np.ndarray:
         """Torque (n,) reaching the joints over the next ``dt`` from motor torques ``tau``
         (N·m), with the joints' current accelerations ``a_joint`` (rad/s²)."""
-        engaged = self.engaged(tau)
+        joints = self._joints
+        t = tau[joints]
+        engaged = self._theta * t >= self._half * np.abs(t)
         if engaged.all():
             return tau
         free = ~engaged
-        omega = np.where(free, self.omega + dt * (tau / self.inertia - a_joint), 0.0)
-        theta = self.theta + dt * omega
-        hit = free & (np.abs(theta) >= self.half)
-        self.theta = np.clip(theta, -self.half, self.half)
-        impulse = np.where(hit, self.inertia * omega / dt, 0.0)
-        self.omega = np.where(hit, 0.0, omega)
-        return np.where(engaged, tau, 0.0) + impulse
+        omega = np.where(free, self._omega + dt * (t / self._inertia - a_joint[joints]), 0.0)
+        theta = self._theta + dt * omega
+        hit = free & (np.abs(theta) >= self._half)
+        self._theta = np.minimum(np.maximum(theta, -self._half), self._half)
+        impulse = np.where(hit, self._inertia * omega / dt, 0.0)
+        self._omega = np.where(hit, 0.0, omega)
+        out = tau.copy()
+        out[joints] = np.where(engaged, t, 0.0) + impulse
+        return out

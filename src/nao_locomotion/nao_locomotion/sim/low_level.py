@@ -328,15 +328,13 @@ class LowLevelController:
             sample = self.plan.evaluate(t)
             self._hold_feedforward(
                 self._plan_feedforward(sample, state.base_quat_xyzw, t, offset), t, False)
-            q, v = sample.q, sample.v
+            out[2], out[3] = sample.q, sample.v
         else:
-            q, v = self.plan.evaluate_into(t, out[2], out[3])
+            self.plan.evaluate_into(t, out[2], out[3])
         if p.control_mode != "torque":
-            self._servo(q + self._ff_tau / (p.servo_kp * self.effort), out)
+            self._servo(out[2] + self._ff_tau / (p.servo_kp * self.effort), out)
             return
         out[:2] = self._torque_gains
-        out[2] = q
-        out[3] = v
         out[4] = self._ff_tau
 
     def _feedforward_due(self, t: float, holding: bool) -> bool:

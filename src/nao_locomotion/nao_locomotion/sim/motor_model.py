@@ -120,6 +120,7 @@ class MotorModel:
         self._ch = np.where(fast, p.heat_capacity[1], p.heat_capacity[0])
         self._amps_per_nm = 1.0 / (p.gear_efficiency * ratio * p.torque_constant)
         self._line = self.peak_torque / self.no_load_speed
+        self._neg_peak = -self.peak_torque
         self.reset()
 
     def reset(self) -> None:
@@ -129,7 +130,11 @@ class MotorModel:
         self.saturated = np.zeros(len(self.peak_torque), dtype=bool)
         self._tau_sq = np.zeros(len(self.peak_torque))
         self._elapsed = 0.0
+        self._set_cap()
+
+    def _set_cap(self) -> None:
         self._cap = self.stiffness() * self.peak_torque
+        self._neg_cap = -self._cap
 
     def stiffness(self) -> np.ndarray:
         """(25,) effective stiffness: the command times the thermal cut (0..1)."""
@@ -141,7 +146,8 @@ class MotorModel:
     def limits(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) (25,) joint torque bounds (N·m) at joint speeds ``w`` (rad/s)."""
         line = self._line * w
-        return (np.maximum(-self._cap, -(self.peak_torque + line)),
+        # -peak - line is -(peak + line) exactly (IEEE rounding is symmetric).
+        return (np.maximum(self._neg_cap, self._neg_peak - line),
                 np.minimum(self._cap, self.peak_torque - line))
 
     def step(self, tau_cmd: np.ndarray, w: np.ndarray, dt: float) -> np.ndarray:
@@ -163,4 +169,4 @@ class MotorModel:
         power = tau_sq * self._amps_per_nm**2 * p.winding_resistance
         cooling = self._ct * (self.temperature - p.ambient_temperature)
         self.temperature += np.where(self._heats, dt * (power - cooling) / self._ch, 0.0)
-        self._cap = self.stiffness() * self.peak_torque
+        self._set_cap()

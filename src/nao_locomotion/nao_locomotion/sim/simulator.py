@@ -18,6 +18,7 @@ defaults (the ``ideal`` profile, see :mod:`profiles`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -103,7 +104,10 @@ class SimMeasurement:
 
 
 def _xyzw(wxyz: np.ndarray) -> np.ndarray:
-    return np.array([wxyz[1], wxyz[2], wxyz[3], wxyz[0]])
+    return wxyz[_WXYZ_TO_XYZW]  # a copy (fancy indexing)
+
+
+_WXYZ_TO_XYZW = [1, 2, 3, 0]
 
 
 class Simulator:
@@ -133,6 +137,7 @@ class Simulator:
         self._steps = 0
         self._pushes: list[tuple[int, np.ndarray]] = []
         self._sole_site = {s: self.mj.site_id[s] for s in SOLE_FRAMES}
+        self._feet = [(self.mj.foot_geoms[s], self._sole_site[s]) for s in SOLE_FRAMES]
         mujoco.mj_kinematics(self.model, self.data)
         self.fsr_arrays = {}
         for sole, site in self._sole_site.items():
@@ -142,6 +147,11 @@ class Simulator:
                     for f in FSR_FRAMES[sole]]
             self.fsr_arrays[sole] = FsrArray(np.array(pads))
         self._actuators = np.array([self.mj.actuator_id[n] for n in MOTOR_JOINTS])
+        if np.array_equal(self._actuators, np.arange(len(self._actuators))):
+            self._actuators = slice(0, len(self._actuators))
+        adr = self.mj.sensor_adr
+        self._imu_rows = [np.arange(adr[k], adr[k] + n)
+                          for k, n in (("imu_gyro", 3), ("imu_accel", 3), ("imu_quat", 4))]
         tilt = gravity_rotation(self.model.opt.gravity) if self.mj.plant else None
         self.imu = ImuSensor(self.params.imu, tilt)
         self._q_t = np.zeros(self.model.nq)
@@ -220,20 +230,19 @@ class Simulator:
         tau = self.controller.step(state, self._steps * self.dt)
         a = d.qacc[self.mj.motor_dof] if self.drives.play is not None else None
         tau = self.drives.step(tau, self.controller.saturated, v, a, self.dt)
-        d.ctrl[self._actuators] = tau
+        d.ctrl[self._actuators] = tau  # (a slice when the actuators are in MOTOR_JOINTS order)
         self._apply_pushes()
         mujoco.mj_step2(m, d)
 
     def observation(self) -> SimMeasurement:
         """The observation at :attr:`time` (see :class:`SimMeasurement`)."""
         m, d = self.model, self.data
-        adr = self.mj.sensor_adr
-        raw = [d.sensordata[adr[k]:adr[k] + n].copy()
-               for k, n in (("imu_gyro", 3), ("imu_accel", 3), ("imu_quat", 4))]
+        raw = [d.sensordata[rows] for rows in self._imu_rows]  # copies (fancy indexing)
         gyro, accel, quat = self.imu.read(raw[0], raw[1], raw[2], self.time)
         fsr, wrench, true_wrench = {}, {}, {}
+        contacts = sole_contacts(m, d, self._feet)
         for i, sole in enumerate(SOLE_FRAMES):
-            pts, forces = sole_contacts(m, d, self.mj.foot_geoms[sole], self._sole_site[sole])
+            pts, forces = contacts[i]
             fsr[sole] = self.fsr_arrays[sole].forces(pts, forces)
             if self.fsr_errors is not None:
                 fsr[sole] = self.fsr_errors.measure(i, fsr[sole])
@@ -241,7 +250,7 @@ class Simulator:
             true_wrench[sole] = contact_wrench(pts, forces)
         rot = d.xmat[self.mj.torso_body].reshape(3, 3)
         base_pos = self._q_t[:3].copy()
-        tilt = float(np.arccos(np.clip(rot[2, 2], -1.0, 1.0)))
+        tilt = math.acos(min(max(float(rot[2, 2]), -1.0), 1.0))
         fallen = base_pos[2] < self.params.fallen_height or tilt > self.params.fallen_tilt
         true_v = self._v_t[self.mj.motor_dof].copy()
         if self.encoders is None:
