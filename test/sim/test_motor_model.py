@@ -147,3 +147,39 @@ def test_play_delays_the_torque_until_the_gap_is_crossed():
     free = next(i for i, t in enumerate(back) if t != 0.0)
     assert free == pytest.approx(np.sqrt(2 * b * inertia) / dt, abs=1.5)
     assert JointPlay(np.zeros(1), np.zeros(1)).step(np.array([0.3]), np.zeros(1), dt) == 0.3
+
+
+def vectorised_play_step(state, half, inertia, tau, a_joint, dt):
+    """The play's update written over whole arrays (the module docstring's rules);
+    ``state`` = [theta, omega] is updated."""
+    theta, omega = state
+    engaged = theta * tau >= half * np.abs(tau)
+    free = ~engaged
+    omega = np.where(free, omega + dt * (tau / inertia - a_joint), 0.0)
+    theta = theta + dt * omega
+    hit = free & (np.abs(theta) >= half)
+    state[0] = np.clip(theta, -half, half)
+    state[1] = np.where(hit, 0.0, omega)
+    return np.where(engaged, tau, 0.0) + np.where(hit, inertia * omega / dt, 0.0)
+
+
+def test_play_equals_the_rules_written_over_whole_arrays():
+    # Six joints with play among 25, torques that reverse and joints that accelerate: every
+    # joint crosses its gap and hits its ends many times.
+    rng = np.random.default_rng(3)
+    gaps = np.zeros(25)
+    gaps[[2, 3, 4, 8, 9, 10]] = np.radians(1.2)
+    inertia = np.where(gaps > 0, rng.uniform(0.003, 0.01, 25), 0.0)
+    play = JointPlay(gaps, inertia)
+    half, inertia_used = 0.5 * gaps, np.where(gaps > 0, inertia, 1.0)
+    state = [np.zeros(25), np.zeros(25)]
+    dt, impacts = 0.001, 0
+    for k in range(3000):
+        tau = 2.0 * np.sin(0.01 * k + np.arange(25)) + rng.normal(0, 0.3, 25)
+        a_joint = rng.normal(0, 20, 25)
+        out = play.step(tau, a_joint, dt)
+        expected = vectorised_play_step(state, half, inertia_used, tau, a_joint, dt)
+        impacts += int(np.count_nonzero(np.abs(expected) > np.abs(tau) + 1e-9))
+        assert np.array_equal(out, expected)
+        assert np.array_equal(play.theta, state[0]) and np.array_equal(play.omega, state[1])
+    assert impacts > 100

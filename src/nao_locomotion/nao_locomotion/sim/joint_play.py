@@ -37,16 +37,18 @@ class JointPlay:
         self.inertia = np.where(self.has_play, rotor_inertia, 1.0)
         if np.any(self.inertia <= 0.0):
             raise ValueError("a joint with play needs a positive rotor inertia")
-        # Only the joints with play have a state: the others always pass the torque.
+        # Only the joints with play (a few) have a state: the others always pass the
+        # torque. Per joint in Python floats: for so few numbers the same IEEE arithmetic
+        # as numpy's, without its per-call cost.
         self._joints = np.nonzero(self.has_play)[0]
-        self._half = self.half[self._joints]
-        self._inertia = self.inertia[self._joints]
+        self._half = self.half[self._joints].tolist()
+        self._inertia = self.inertia[self._joints].tolist()
         self.reset()
 
     def reset(self) -> None:
         """Motor sides in the middle of their gaps, at rest."""
-        self._theta = np.zeros(len(self._joints))
-        self._omega = np.zeros(len(self._joints))
+        self._theta = [0.0] * len(self._joints)
+        self._omega = [0.0] * len(self._joints)
 
     @property
     def theta(self) -> np.ndarray:
@@ -58,7 +60,7 @@ class JointPlay:
         """(n,) its rate (rad/s)."""
         return self._full(self._omega)
 
-    def _full(self, values: np.ndarray) -> np.ndarray:
+    def _full(self, values: list[float]) -> np.ndarray:
         out = np.zeros_like(self.half)
         out[self._joints] = values
         return out
@@ -71,18 +73,28 @@ class JointPlay:
     def step(self, tau: np.ndarray, a_joint: np.ndarray, dt: float) -> np.ndarray:
         """Torque (n,) reaching the joints over the next ``dt`` from motor torques ``tau``
         (N·m), with the joints' current accelerations ``a_joint`` (rad/s²)."""
-        joints = self._joints
-        t = tau[joints]
-        engaged = self._theta * t >= self._half * np.abs(t)
-        if engaged.all():
+        torques = tau.take(self._joints).tolist()
+        theta, omega = self._theta, self._omega
+        if all(th * t >= h * abs(t)
+               for th, t, h in zip(theta, torques, self._half, strict=True)):
             return tau
-        free = ~engaged
-        omega = np.where(free, self._omega + dt * (t / self._inertia - a_joint[joints]), 0.0)
-        theta = self._theta + dt * omega
-        hit = free & (np.abs(theta) >= self._half)
-        self._theta = np.minimum(np.maximum(theta, -self._half), self._half)
-        impulse = np.where(hit, self._inertia * omega / dt, 0.0)
-        self._omega = np.where(hit, 0.0, omega)
-        out = tau.copy()
-        out[joints] = np.where(engaged, t, 0.0) + impulse
-        return out
+        accelerations = a_joint.take(self._joints).tolist()
+        out = []
+        for i, (t, h, inertia) in enumerate(zip(torques, self._half, self._inertia,
+                                                strict=True)):
+            if theta[i] * t >= h * abs(t):  # engaged: the torque passes
+                omega[i] = 0.0
+                out.append(t)
+                continue
+            w = omega[i] + dt * (t / inertia - accelerations[i])
+            th = theta[i] + dt * w
+            theta[i] = min(max(th, -h), h)
+            if abs(th) >= h:  # impact: the relative momentum passes within the step
+                omega[i] = 0.0
+                out.append(inertia * w / dt)
+            else:
+                omega[i] = w
+                out.append(0.0)
+        result = tau.copy()
+        result[self._joints] = out
+        return result
