@@ -74,6 +74,10 @@ TEMPERATURE_PERIOD = 0.1
 #: answers a state long gone (a controller that lost its inputs, a replayed message).
 PLAN_STAMP_AHEAD = 1.0
 PLAN_STAMP_BEHIND = 1.0
+#: Wall time (s) the node keeps what it last learnt from the ROS graph about the
+#: controller's publishers: asking costs about 45 µs a topic, the timer runs at 200 Hz,
+#: and publishers come and go on a scale of seconds.
+GRAPH_PERIOD = 0.05
 #: Largest external wrench taken (N, N·m): ten times NAO's weight, far beyond any push
 #: it can survive; more is a typo or an attack, and blows up the physics.
 MAX_PUSH_FORCE = 500.0
@@ -125,6 +129,8 @@ class MujocoSimNode(Node):
 
         self.fallen: bool | None = None
         self._controlled = False
+        self._publishers: set[str] = set()
+        self._graph_checked = -np.inf
         self._stats = (time.monotonic(), self.sim.step_count, 0, 0)
         self.video = self._open_video(p)
         self.pub_description.publish(String(data=urdf_text()))
@@ -145,9 +151,15 @@ class MujocoSimNode(Node):
     def _now_ns(self) -> int:
         return self.sim.step_count * self.dt_ns
 
-    def _wrench_publishers(self) -> set[str]:
-        return {sole for sole, topic in WRENCH_CMD_TOPICS.items()
-                if self.count_publishers(topic) > 0}
+    def _refresh_publishers(self, now: float) -> None:
+        """Whether a controller publishes plans, and which soles' wrench commands have a
+        publisher, asked of the ROS graph at most every ``GRAPH_PERIOD`` (wall, s)."""
+        if now < self._graph_checked + GRAPH_PERIOD:
+            return
+        self._graph_checked = now
+        self._controlled = self.count_publishers(PLAN_TOPIC) > 0
+        self._publishers = {sole for sole, topic in WRENCH_CMD_TOPICS.items()
+                            if self.count_publishers(topic) > 0}
 
     def _step(self, n: int) -> None:
         for _ in range(n):
@@ -163,8 +175,8 @@ class MujocoSimNode(Node):
     def _advance(self, budget: float) -> None:
         """Run what the pacer allows, for at most ``budget`` s of wall time."""
         start = time.monotonic()
-        self._controlled = self.count_publishers(PLAN_TOPIC) > 0
-        publishers = self._wrench_publishers()
+        self._refresh_publishers(start)
+        publishers = self._publishers
         pacer = self.pacer
         was_holding = pacer.holding_start
         while True:
