@@ -15,6 +15,7 @@ the URDF limits, returning the reasons so the caller can log them.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -60,6 +61,9 @@ class JointPlan:
     has_accel: bool = False
     warnings: list[str] = field(default_factory=list)
 
+    def __post_init__(self):
+        self._times: list[float] = np.asarray(self.times, dtype=float).tolist()
+
     @property
     def start(self) -> float:
         """When the plan takes over (s, sim time): its first point. A controller that
@@ -92,7 +96,7 @@ class JointPlan:
         """:meth:`evaluate`'s positions and velocities at ``t`` written into ``q`` and
         ``v`` (25,), which it returns (the same numbers, without allocating)."""
         s = t - self.t0
-        times = self.times
+        times = self._times  # Python floats: the same arithmetic, without numpy scalars
         if s <= times[0]:
             q[:] = self.q[0]
             v[:] = self.v[0]
@@ -100,7 +104,7 @@ class JointPlan:
             q[:] = self.q[-1]
             v[:] = 0.0
         else:
-            k = int(np.searchsorted(times, s, side="right")) - 1
+            k = bisect.bisect_right(times, s) - 1
             w = (s - times[k]) / (times[k + 1] - times[k])
             for out, points in ((q, self.q), (v, self.v)):
                 np.multiply(1.0 - w, points[k], out=out)
