@@ -21,7 +21,8 @@ Figures (one JSON line):
   lockstep) stands 1 s and walks 0.2 m/s for ``--walk-seconds`` of sim time per
   profile while a :class:`CommandLog` records the low level's commands; a fresh
   simulator of that profile then replays them (the same run, without the MPC),
-  observed at 100 Hz as the node publishes. Per physics step (observations included):
+  observed at 100 Hz as the node publishes, its drives keeping no figures as in the
+  node. Per physics step (observations included):
   CPU time (``walk_cpu_us_<profile>``), wall time median / p95, the share of a core at
   a real-time factor of 1 (``walk_core_share_<profile>``), the ratio to bare
   ``mj_step`` of the same model in the same process (``walk_over_bare_<profile>``), and
@@ -111,8 +112,9 @@ def record_walk(params: SimParams, seconds: float) -> CommandLog:
 
 def replay_walk(params: SimParams, log: CommandLog, seconds: float) -> dict[str, float]:
     """Per-step figures of replaying ``log`` (see the module docstring)."""
-    # The recording simulator was reset by its constructor and by StackLoop's.
-    sim = Simulator(params)
+    # The recording simulator was reset by its constructor and by StackLoop's. As in the
+    # node, the drives keep no scenario figures.
+    sim = Simulator(params, drive_figures=False)
     sim.reset()
     sim.observation()
     walls, obs_walls = [], []

@@ -86,3 +86,15 @@ def test_sole_wrench_validation():
         sole_wrench_command("l_sole", "world", 1.0, [0] * 6, 100.0)
     with pytest.raises(CommandError, match="NaN"):
         sole_wrench_command("l_sole", "l_sole", 1.0, [0, 0, float("nan"), 0, 0, 0], 100.0)
+
+
+def test_sampling_in_place_gives_the_samples_of_evaluate(limits):
+    rng = np.random.default_rng(4)
+    times = np.cumsum(rng.uniform(0.01, 0.03, 12)) - 0.01
+    p = plan(limits, list(MOTOR_JOINTS), times, rng.uniform(-0.3, 0.3, (12, N)),
+             vel=rng.uniform(-1.0, 1.0, (12, N)), t0=2.0)
+    out = np.full((2, N), np.nan)
+    for t in np.concatenate([2.0 + rng.uniform(-0.05, times[-1] + 0.05, 500), 2.0 + times]):
+        sample = p.evaluate(t)
+        assert p.evaluate_into(t, out) is out
+        assert np.array_equal(out[0], sample.q) and np.array_equal(out[1], sample.v)

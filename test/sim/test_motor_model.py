@@ -10,6 +10,7 @@ from nao_locomotion.sim import SimParams, Simulator
 from nao_locomotion.sim.joint_play import JointPlay
 from nao_locomotion.sim.motor_model import MotorModel, MotorParams
 from nao_locomotion.sim.mujoco_model import ModelOptions, NaoMjModel
+from nao_locomotion.sim.profiles import sim_profile
 
 KNEE = MOTOR_JOINTS.index("LKneePitch")
 HIP_ROLL = MOTOR_JOINTS.index("LHipRoll")
@@ -183,3 +184,13 @@ def test_play_equals_the_rules_written_over_whole_arrays():
         assert np.array_equal(out, expected)
         assert np.array_equal(play.theta, state[0]) and np.array_equal(play.omega, state[1])
     assert impacts > 100
+
+
+def test_drives_that_keep_no_figures_drive_the_same():
+    sims = [Simulator(sim_profile("nao"), drive_figures=keep) for keep in (True, False)]
+    for sim in sims:
+        sim.step(200)
+    assert np.array_equal(sims[0].data.qpos, sims[1].data.qpos)
+    assert sims[0].drives.figures()["leg_speed_max"] > 0.0
+    with pytest.raises(RuntimeError):
+        sims[1].drives.figures()

@@ -96,7 +96,9 @@ class MujocoSimNode(Node):
         if errors:
             raise ParameterError("invalid parameters:\n  " + "\n  ".join(errors))
         p = self.params
-        self.sim = Simulator(sim_profile(p["profile"], build(SimParams, p)))
+        # The drives' scenario figures are never reported by the node: not accumulated.
+        self.sim = Simulator(sim_profile(p["profile"], build(SimParams, p)),
+                             drive_figures=False)
         self.dt_ns = round(p["timestep"] * 1e9)
         self.publish_every = round(1.0 / (p["publish_rate"] * p["timestep"]))
         self.pacer = Pacer(build(PacingParams, p), time.monotonic())

@@ -63,6 +63,7 @@ class JointPlan:
 
     def __post_init__(self):
         self._times: list[float] = np.asarray(self.times, dtype=float).tolist()
+        self._qv = np.stack([self.q, self.v], axis=1)  # (n, 2, 25): both in one operation
 
     @property
     def start(self) -> float:
@@ -91,25 +92,22 @@ class JointPlan:
         a = (1.0 - w) * self.a[k] + w * self.a[k + 1] if self.has_accel else self.a[k]
         return PlanSample(q, v, a)
 
-    def evaluate_into(self, t: float, q: np.ndarray, v: np.ndarray
-                      ) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`evaluate`'s positions and velocities at ``t`` written into ``q`` and
-        ``v`` (25,), which it returns (the same numbers, without allocating)."""
+    def evaluate_into(self, t: float, qv: np.ndarray) -> np.ndarray:
+        """:meth:`evaluate`'s positions and velocities at ``t`` written into the rows of
+        ``qv`` (2, 25), which it returns (the same numbers, without allocating)."""
         s = t - self.t0
         times = self._times  # Python floats: the same arithmetic, without numpy scalars
         if s <= times[0]:
-            q[:] = self.q[0]
-            v[:] = self.v[0]
+            qv[:] = self._qv[0]
         elif s >= times[-1]:
-            q[:] = self.q[-1]
-            v[:] = 0.0
+            qv[0] = self.q[-1]
+            qv[1] = 0.0
         else:
             k = bisect.bisect_right(times, s) - 1
             w = (s - times[k]) / (times[k + 1] - times[k])
-            for out, points in ((q, self.q), (v, self.v)):
-                np.multiply(1.0 - w, points[k], out=out)
-                out += w * points[k + 1]
-        return q, v
+            np.multiply(1.0 - w, self._qv[k], out=qv)
+            qv += w * self._qv[k + 1]
+        return qv
 
 
 def joint_plan(t0: float, joint_names: Sequence[str], times: Sequence[float],

@@ -35,10 +35,15 @@ class PlayParams:
 
 
 class Drives:
-    """``reset()``, ``step(tau_cmd, v, a, dt) -> joint torques`` (MOTOR_JOINTS order)."""
+    """``reset()``, ``step(tau_cmd, v, a, dt) -> joint torques`` (MOTOR_JOINTS order).
+
+    ``figures=False`` skips accumulating the figures (a node that never reports them);
+    :meth:`figures` then raises.
+    """
 
     def __init__(self, motor: MotorParams, play: PlayParams, effort: np.ndarray,
-                 armature: np.ndarray):
+                 armature: np.ndarray, figures: bool = True):
+        self.keeps_figures = figures
         self.motor = MotorModel(motor) if motor.motor_model else None
         self.play = None
         if play.play > 0.0:
@@ -79,24 +84,26 @@ class Drives:
         """Joint torques (N·m) from the commands ``tau_cmd`` (``clipped``: the low level
         clipped them) at true joint speeds ``v`` and accelerations ``a`` (only the play
         needs them; None without play)."""
-        speed = np.abs(v)
-        tau = tau_cmd
-        if self.motor is None:
-            self._saturated += clipped
-        else:
-            tau = self.motor.step(tau, v, dt)
-            self._saturated += clipped | self.motor.saturated
-            self._over_no_load += speed > self.motor.no_load_speed
+        tau = tau_cmd if self.motor is None else self.motor.step(tau_cmd, v, dt)
         self.motor_torque = tau
+        if self.keeps_figures:
+            speed = np.abs(v)
+            if self.motor is None:
+                self._saturated += clipped
+            else:
+                self._saturated += clipped | self.motor.saturated
+                self._over_no_load += speed > self.motor.no_load_speed
+            self._steps += 1
+            np.maximum(self.speed_max, speed, out=self.speed_max)
         if self.play is not None:
             assert a is not None, "the play needs the joint accelerations"
             tau = self.play.step(tau, a, dt)
-        self._steps += 1
-        np.maximum(self.speed_max, speed, out=self.speed_max)
         return tau
 
     def figures(self) -> dict[str, float]:
         """Torque-saturation share and speed figures of the legs since the last reset."""
+        if not self.keeps_figures:
+            raise RuntimeError("these drives keep no figures (figures=False)")
         n = max(1, self._steps * int(self._legs.sum()))
         ratio = self.speed_max[self._legs] / self.no_load_speed[self._legs]
         over = self._over_no_load[self._legs].sum() / n

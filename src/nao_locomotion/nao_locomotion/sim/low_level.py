@@ -330,7 +330,7 @@ class LowLevelController:
                 self._plan_feedforward(sample, state.base_quat_xyzw, t, offset), t, False)
             out[2], out[3] = sample.q, sample.v
         else:
-            self.plan.evaluate_into(t, out[2], out[3])
+            self.plan.evaluate_into(t, out[2:4])
         if p.control_mode != "torque":
             self._servo(out[2] + self._ff_tau / (p.servo_kp * self.effort), out)
             return

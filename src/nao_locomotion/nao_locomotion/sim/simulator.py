@@ -113,7 +113,8 @@ _WXYZ_TO_XYZW = [1, 2, 3, 0]
 class Simulator:
     """MuJoCo NAO with its low level (see the module docstring for timing)."""
 
-    def __init__(self, params: SimParams | None = None):
+    def __init__(self, params: SimParams | None = None, drive_figures: bool = True):
+        """``drive_figures=False``: the drives accumulate no figures (:class:`Drives`)."""
         self.params = params or SimParams()
         self.mj = NaoMjModel(self.params.model)
         self.model = self.mj.model
@@ -123,7 +124,7 @@ class Simulator:
         self.controller = LowLevelController(self.robot, self.params.low_level, self.dt)
         p = self.params
         armature = self.model.dof_armature[self.mj.motor_dof]
-        self.drives = Drives(p.motor, p.play, self.mj.effort_limit, armature)
+        self.drives = Drives(p.motor, p.play, self.mj.effort_limit, armature, drive_figures)
         if self.drives.motor is not None:
             # The motor model limits the torques; MuJoCo's control range must not.
             self.controller.torque_limit = self.drives.motor.peak_torque.copy()
