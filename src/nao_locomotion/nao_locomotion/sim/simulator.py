@@ -108,6 +108,7 @@ def _xyzw(wxyz: np.ndarray) -> np.ndarray:
 
 
 _WXYZ_TO_XYZW = [1, 2, 3, 0]
+_BASE_QUAT_XYZW = [4, 5, 6, 3]  # of the free joint's qpos (w, x, y, z at 3..6)
 
 
 class Simulator:
@@ -219,15 +220,16 @@ class Simulator:
     def _physics_step(self) -> None:
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
-        self._q_t[:] = d.qpos
-        self._v_t[:] = d.qvel
-        q, v = d.qpos[self.mj.motor_qpos], d.qvel[self.mj.motor_dof]
+        q_t, v_t = self._q_t, self._v_t
+        q_t[:] = d.qpos
+        v_t[:] = d.qvel
+        q, v = q_t[self.mj.motor_qpos], v_t[self.mj.motor_dof]
+        quat = q_t[_BASE_QUAT_XYZW]
         if self.encoders is None:
-            state = MotorState(q=q, v=v, base_quat_xyzw=_xyzw(d.qpos[3:7]))
+            state = MotorState(q=q, v=v, base_quat_xyzw=quat)
         else:
             self.encoders.record(q)
-            state = MotorState(q=self.encoders.q, v=self.encoders.v,
-                               base_quat_xyzw=_xyzw(d.qpos[3:7]))
+            state = MotorState(q=self.encoders.q, v=self.encoders.v, base_quat_xyzw=quat)
         tau = self.controller.step(state, self._steps * self.dt)
         a = d.qacc[self.mj.motor_dof] if self.drives.play is not None else None
         tau = self.drives.step(tau, self.controller.saturated, v, a, self.dt)
