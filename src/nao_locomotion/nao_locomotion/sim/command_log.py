@@ -51,7 +51,9 @@ class CommandLog:
                                   np.array(value, float), float(t_now)))
             return out
 
-        controller.accept_plan, controller.accept_wrench = plan, wrench
+        # Instance attributes shadow the methods: every caller's commands pass the log.
+        setattr(controller, "accept_plan", plan)  # noqa: B010
+        setattr(controller, "accept_wrench", wrench)  # noqa: B010
 
     @property
     def last_step(self) -> int:

@@ -148,9 +148,11 @@ class Simulator:
             pads = [rot.T @ (self.data.site_xpos[self.mj.site_id[f]] - origin)
                     for f in FSR_FRAMES[sole]]
             self.fsr_arrays[sole] = FsrArray(np.array(pads))
-        self._actuators = np.array([self.mj.actuator_id[n] for n in MOTOR_JOINTS])
-        if np.array_equal(self._actuators, np.arange(len(self._actuators))):
-            self._actuators = slice(0, len(self._actuators))
+        actuators = np.array([self.mj.actuator_id[n] for n in MOTOR_JOINTS])
+        # A slice when the actuators are in MOTOR_JOINTS order (cheaper than indexing).
+        self._actuators: np.ndarray | slice = (
+            slice(0, len(actuators)) if np.array_equal(actuators, np.arange(len(actuators)))
+            else actuators)
         adr = self.mj.sensor_adr
         self._imu_rows = [np.arange(adr[k], adr[k] + n)
                           for k, n in (("imu_gyro", 3), ("imu_accel", 3), ("imu_quat", 4))]
@@ -233,7 +235,7 @@ class Simulator:
         tau = self.controller.step(state, self._steps * self.dt)
         a = d.qacc[self.mj.motor_dof] if self.drives.play is not None else None
         tau = self.drives.step(tau, self.controller.saturated, v, a, self.dt)
-        d.ctrl[self._actuators] = tau  # (a slice when the actuators are in MOTOR_JOINTS order)
+        d.ctrl[self._actuators] = tau
         self._apply_pushes()
         mujoco.mj_step2(m, d)
 
