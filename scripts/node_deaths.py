@@ -13,8 +13,9 @@ reader. Prints one JSON document (also written to ``OUT/node_deaths.json``):
 * per node: the kill's sim time, whether the robot fell, the time to a safe state (sim
   time from the kill until the torso's horizontal speed is under 0.02 m/s with both
   soles loaded, when the death stops the walk), the time to resume (wall and sim time
-  from the kill until the respawned node's output is back and the MPC plans again), the
-  distance walked in the ``--walk`` s after it, and the lines the other nodes logged;
+  from the kill until the respawned node's output is back — for the gait scheduler, its
+  filtered command moving again — and the MPC plans again), the distance walked in the
+  ``--walk`` s after it, and the lines the other nodes logged;
 * the bags: per part readable or not, messages, closed (``metadata.yaml``) or repaired,
   and the first, last and largest gap of the ``/joint_states`` header stamps (decoded
   with ``mcap-ros2-support``; sim time).
@@ -47,7 +48,7 @@ PACKAGE = {"state_estimator": "nao_mpc_ros", "gait_scheduler": "nao_mpc_ros",
            "centroidal_mpc": "nao_mpc_ros", "recorder": "nao_recording",
            "mujoco_sim": "nao_sim_bridge"}
 #: The topic that shows a node is back.
-OUTPUT = {"state_estimator": "/state_estimate/odom", "gait_scheduler": "/gait/contact_schedule",
+OUTPUT = {"state_estimator": "/state_estimate/odom", "gait_scheduler": "/gait/cmd_vel_filtered",
           "centroidal_mpc": "/mpc/diagnostics"}
 
 

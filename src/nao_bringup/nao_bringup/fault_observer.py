@@ -3,7 +3,8 @@
 Used by ``scripts/node_deaths.py`` (the fault table's node-death rows): on sim time it
 publishes ``speed`` m/s forward at 20 Hz from 0.5 s after the MPC's first plan, and keeps
 what the rows are judged on: ground-truth position and horizontal speed, both soles' normal
-forces, the fallen flag, when each node's output topic was last seen (wall and sim time),
+forces, the fallen flag, when each node's output topic was last seen (wall and sim time;
+the gait scheduler's filtered command only while it is non-zero),
 the MPC's plans, and clients of the gait scheduler's ``/stop`` and ``/resume``.
 """
 
@@ -15,14 +16,13 @@ import time
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import Twist, WrenchStamped
+from geometry_msgs.msg import Twist, TwistStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
-from trajectory_msgs.msg import JointTrajectory
 
 from nao_ros_common import qos
 from nao_ros_common.conversions import stamp_to_seconds
@@ -30,6 +30,8 @@ from nao_ros_common.conversions import stamp_to_seconds
 LOADED = 5.0  # N: a sole carries weight
 SWING = 1.0  # N: a sole is in the air
 STILL = 0.02  # m/s
+#: A filtered forward command above this (m/s) is the gait scheduler following /cmd_vel.
+MOVING = 0.01
 
 
 class Observer:
@@ -58,8 +60,8 @@ class Observer:
         n.create_subscription(DiagnosticArray, "/mpc/diagnostics", self._on_diag, qos.COMMAND)
         n.create_subscription(Odometry, "/state_estimate/odom",
                               lambda _: self._saw("/state_estimate/odom"), qos.SENSOR)
-        n.create_subscription(JointTrajectory, "/gait/contact_schedule",
-                              lambda _: self._saw("/gait/contact_schedule"), qos.COMMAND)
+        n.create_subscription(TwistStamped, "/gait/cmd_vel_filtered", self._on_filtered,
+                              qos.COMMAND)
         for side in self.force:
             n.create_subscription(WrenchStamped, f"/{side}_foot/wrench",
                                   self._on_wrench(side), qos.SENSOR)
@@ -73,6 +75,12 @@ class Observer:
     def _saw(self, topic: str) -> None:
         with self.lock:
             self.seen[topic] = (time.monotonic(), self.sim_time)
+
+    def _on_filtered(self, msg: TwistStamped) -> None:
+        # Seen only while it moves: a respawned gait scheduler is back once it follows
+        # /cmd_vel again, not at its first (standing) schedule.
+        if abs(msg.twist.linear.x) > MOVING:
+            self._saw("/gait/cmd_vel_filtered")
 
     def _on_clock(self, msg: Clock) -> None:
         t = stamp_to_seconds(msg.clock)

@@ -131,7 +131,7 @@ class MujocoSimNode(Node):
 
         self.fallen: bool | None = None
         self._controlled = False
-        self._publishers: set[str] = set()
+        self._wrench_sources: set[str] = set()
         self._graph_checked = -np.inf
         self._stats = (time.monotonic(), self.sim.step_count, 0, 0)
         self.video = self._open_video(p)
@@ -160,8 +160,8 @@ class MujocoSimNode(Node):
             return
         self._graph_checked = now
         self._controlled = self.count_publishers(PLAN_TOPIC) > 0
-        self._publishers = {sole for sole, topic in WRENCH_CMD_TOPICS.items()
-                            if self.count_publishers(topic) > 0}
+        self._wrench_sources = {sole for sole, topic in WRENCH_CMD_TOPICS.items()
+                                 if self.count_publishers(topic) > 0}
 
     def _step(self, n: int) -> None:
         for _ in range(n):
@@ -178,7 +178,7 @@ class MujocoSimNode(Node):
         """Run what the pacer allows, for at most ``budget`` s of wall time."""
         start = time.monotonic()
         self._refresh_publishers(start)
-        publishers = self._publishers
+        publishers = self._wrench_sources
         pacer = self.pacer
         was_holding = pacer.holding_start
         while True:
