@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from nao_locomotion.loop import LoopParams
-from nao_locomotion.loop.overrides import OverrideError, loop_params
+from nao_locomotion.loop.overrides import loop_params
 from nao_locomotion.loop.scenarios import SCENARIOS, evaluate
 from nao_locomotion.loop.stack_loop import StackLoop
 from nao_locomotion.model import SOLE_FRAMES
@@ -87,7 +87,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         params = loop_params(args.set, args.profile)
-    except (OverrideError, TypeError) as exc:
+    except (ValueError, TypeError) as exc:  # OverrideError, ParameterError, unknown field
         parser.error(str(exc))
     names = [n for p in args.names for n in SCENARIOS if fnmatch.fnmatch(n, p)]
     totals = {"ticks": 0, "failures": 0, "falls": 0, "slack_ticks": 0, "causes": {}}

@@ -42,7 +42,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nao_locomotion.loop.overrides import OverrideError, loop_params
+from nao_locomotion.loop.overrides import loop_params
 from nao_locomotion.loop.scenarios import SCENARIOS, run_scenario
 from nao_locomotion.sim.profiles import PROFILES
 
@@ -243,7 +243,7 @@ def main(argv=None) -> int:
         for settings in variants:
             try:  # a bad --set fails here, before any run
                 loop_params(list(settings), profile)
-            except (OverrideError, TypeError) as exc:
+            except (ValueError, TypeError) as exc:  # OverrideError, ParameterError, unknown field
                 parser.error(str(exc))
     runs = [Run(name, seed, profile, settings, args.duration) for name in names
             for profile in args.profile for settings in variants for seed in args.seeds]

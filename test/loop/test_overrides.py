@@ -6,6 +6,7 @@ import pytest
 
 from nao_locomotion.loop import LoopParams
 from nao_locomotion.loop.overrides import OverrideError, loop_params, parse_value
+from nao_locomotion.parameters import ParameterError
 
 
 @pytest.mark.parametrize("text, value", [("3", 3), ("-1", -1), ("0.5", 0.5), ("1e-5", 1e-5),
@@ -42,6 +43,16 @@ def test_malformed_items_are_refused(item):
         loop_params([item])
 
 
-def test_an_unknown_field_is_refused():
+@pytest.mark.parametrize("item, message", [
+    ("mpc.no_such_field=1", "no_such_field"),
+    ("mpc.soft_constraints=true,mpc.qp_tol=1", "expected true/false"),
+    ("mpc.qp_max_iter=0", "qp_max_iter"),
+])
+def test_unknown_names_and_bad_values_are_refused_as_the_nodes_refuse_them(item, message):
+    with pytest.raises(ParameterError, match=message):
+        loop_params([item])
+
+
+def test_an_unknown_loop_field_is_refused():
     with pytest.raises(TypeError):
-        loop_params(["mpc.no_such_field=1"])
+        loop_params(["loop.no_such_field=1"])

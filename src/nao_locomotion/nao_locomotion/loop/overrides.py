@@ -56,7 +56,9 @@ def grouped_overrides(settings: list[str]) -> dict[str, dict]:
 def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
     """The loop's parameters on ``profile`` with the ``settings`` applied.
 
-    Raises OverrideError for a malformed item, TypeError for an unknown field name.
+    Raises OverrideError for a malformed item, ParameterError for an unknown name or a
+    value of the wrong type or out of range (the nodes' schema checks), TypeError for an
+    unknown ``loop`` or ``lowlevel`` field.
     """
     base = LoopParams(sim=sim_profile(profile))
     g = grouped_overrides(settings)
@@ -64,8 +66,11 @@ def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
     sim = replace(sim, low_level=replace(sim.low_level, **g["lowlevel"]))
     if not sim.imu.measures_yaw:
         g["estimator"].setdefault("yaw_source", "gyro")
-    return replace(base, sim=sim, mpc=replace(base.mpc, **g["mpc"]),
-                   gait=replace(base.gait, **g["gait"]),
-                   command_filter=replace(base.command_filter, **g["filter"]),
-                   estimator=replace(base.estimator, **g["estimator"]),
-                   tick=replace(base.tick, **g["tick"]), **g["loop"])
+    def checked(current, overrides: dict):  # types and ranges as the node schemas check
+        return from_parameters(type(current), {**parameter_values(current), **overrides})
+
+    return replace(base, sim=sim, mpc=checked(base.mpc, g["mpc"]),
+                   gait=checked(base.gait, g["gait"]),
+                   command_filter=checked(base.command_filter, g["filter"]),
+                   estimator=checked(base.estimator, g["estimator"]),
+                   tick=checked(base.tick, g["tick"]), **g["loop"])
