@@ -138,11 +138,20 @@ def test_tf_matches_pinocchio_on_recorded_joint_states(run):
     with_estimate = [tf for _, tf in run["messages"]["/tf"]
                      if any(t.child_frame_id == "torso" for t in tf.transforms)]
     assert len(with_estimate) >= 100, (len(with_estimate), len(run["messages"]["/tf"]))
-    checked = 0
+    checked = skipped = 0
     for tf in with_estimate[::10]:
         edges = dict(static)
         edges.update({t.child_frame_id: (t.header.frame_id, _matrix(t.transform),
                                          _stamp(t.header)) for t in tf.transforms})
+        sources = (edges["LTibia"][2] in joints, edges["torso"][2] in estimates,
+                   edges["ground_truth/torso"][2] in truths)
+        if not all(sources):
+            # The recorder's readers match the publishers a little after the transform
+            # publisher's on a loaded machine: the first samples can be missing in the
+            # bag, but none after the first one compared.
+            assert checked == 0, (sources, edges["torso"][2])
+            skipped += 1
+            continue
         js = joints[edges["LTibia"][2]]
         est = estimates[edges["torso"][2]].pose.pose
         q = robot.nominal_configuration()
@@ -163,7 +172,7 @@ def test_tf_matches_pinocchio_on_recorded_joint_states(run):
         got = _in("ground_truth/torso", "world", edges).translation
         assert np.allclose(got, [gt.position.x, gt.position.y, gt.position.z], atol=1e-9)
         checked += 1
-    assert checked >= 10
+    assert checked >= 10 and skipped <= 5, (checked, skipped)
 
 
 def test_tf_rate_is_50_hz_of_sim_time(run):
