@@ -246,7 +246,10 @@ def test_bad_contacts_are_refused_by_gait_scheduler(nodes, probe, msg, reason):
     pub = probe.publisher(JointState, "/state_estimate/contacts", qos.SENSOR)
     node = nodes["gait_scheduler"]
     assert wait_for(lambda: pub.get_subscription_count() > 0, 10.0)
-    for _ in range(100):
+    # Longer than the throttle: the previous case's refusal (same call site) may have
+    # spoken just before this one starts.
+    end = time.monotonic() + THROTTLE + 0.5
+    while time.monotonic() < end:
         pub.publish(msg)
         time.sleep(0.01)
     assert wait_for(lambda: reason in node.output(), 5.0), node.output()[-3000:]
