@@ -56,7 +56,12 @@ def test_two_hosts_talk_across_and_clean_up_on_ctrl_c(tmp_path):
                         90.0), "the offboard MPC never answered the robot's estimates"
         assert {robot, offboard} <= existing_namespaces()
         assert wait_for(lambda: (out / "bag" / "bag_0.mcap").exists(), 10.0)
-        # Plans cross offboard -> robot for a while before the stop.
+        # Plans cross offboard -> robot for a while before the stop, from when the
+        # robot-side recorder has found the offboard topics (its graph poll found them
+        # 2 s after the take-over once, on a loaded machine).
+        recorder = out / "logs" / "recorder.log"
+        assert wait_for(lambda: "recording /mpc/joint_trajectory" in recorder.read_text(),
+                        30.0), recorder.read_text()[-2000:]
         wait_for(lambda: False, 2.0)
     finally:
         # Ctrl-C, also when an assert failed: two_hosts cleans up after itself.
