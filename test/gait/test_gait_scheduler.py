@@ -272,6 +272,21 @@ def test_each_horizon_node_is_the_scalar_profile_of_its_phase():
                 vz = float(profile.velocity_at(s)) if s <= 1.0 else -params.late_descent_speed
                 late_nodes += s > 1.0
                 assert schedule.contact[node, foot] == 0.0
-                assert schedule.swing_progress[node, foot] == min(s, 1.0)
+                assert schedule.swing_progress[node, foot] == min(max(s, 0.0), 1.0)
                 assert schedule.swing_vz[node, foot] == vz
     assert late_nodes > 0
+
+
+@pytest.mark.parametrize("t0", [0.0, 5.007, 1797618505.04])
+def test_a_node_on_the_lift_off_instant_has_progress_zero_not_below(t0):
+    """Phases start on the tick grid, so horizon nodes fall on lift-off instants up to
+    float rounding (CI saw a node a few ulp before one, taken as swing at progress < 0)."""
+    sched = make()
+    lift_off_nodes = 0
+    for k in range(400):
+        schedule = sched.step(GaitObservation(command(vx=0.2), None), t0 + DT * k)
+        swing = schedule.contact == 0.0
+        assert np.all(schedule.swing_progress[swing] >= 0.0)
+        assert np.all(schedule.swing_progress[swing] <= 1.0)
+        lift_off_nodes += int(np.sum(schedule.swing_progress[swing] == 0.0))
+    assert lift_off_nodes > 0

@@ -75,10 +75,13 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
     assert wait_for(lambda: filtered(probe) == pytest.approx((FORWARD_LIMIT, 0.0, 0.5)), 10.0), \
         filtered(probe)
     assert "clamped velocity request [0.5, 0.0, 1.0]" in node.output()
-    # Walking: the horizon holds swings with the Bezier vz and progress in (0, 1].
+    # Walking: the horizon holds swings with the Bezier vz and progress in [0, 1] (0 at a
+    # node on the lift-off instant; phases start on the 20 ms grid).
     swings = [p for m in probe.messages("/gait/contact_schedule")[-20:] for p in m.points
               if 0.0 in p.positions]
-    assert swings and all(0.0 < max(p.effort) <= 1.0 for p in swings)
+    assert swings and all(0.0 <= max(p.effort) <= 1.0 and min(p.effort) >= 0.0
+                          for p in swings)
+    assert any(max(p.effort) > 0.5 for p in swings)
     assert any(max(p.velocities) > 0.0 for p in swings)
     assert any(min(p.velocities) < 0.0 for p in swings)
 

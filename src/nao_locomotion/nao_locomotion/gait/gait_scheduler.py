@@ -262,7 +262,8 @@ class GaitScheduler:
             if not nodes.size:
                 continue
             f = ph.swing_foot
-            s = (times[nodes] - ph.start) / self.params.swing_duration
+            # A node up to _EPS before lift-off belongs to the swing: its progress is 0.
+            s = np.maximum((times[nodes] - ph.start) / self.params.swing_duration, 0.0)
             contact[nodes, f] = 0.0
             progress[nodes, f] = np.minimum(s, 1.0)
             vz[nodes, f] = np.where(s <= 1.0, self.profile.velocity_at(s),
