@@ -125,3 +125,17 @@ def test_latency_estimate_is_a_capped_upper_quantile_of_recent_lags():
     for lag in (0.04, 0.04, 0.04, 0.04):
         est.update(lag)
     assert est.value == pytest.approx(0.04)
+
+
+def test_latency_estimate_with_a_resolution_holds_until_the_quantile_moves_past_it():
+    est = LatencyEstimate(window=3, quantile=1.0, max_latency=0.1, resolution=0.002)
+    est.update(0.0131)
+    assert est.value == pytest.approx(0.014)   # rounded up
+    for lag in (0.0149, 0.0155, 0.0121):        # within 2 ms of 0.014: held
+        est.update(lag)
+        assert est.value == pytest.approx(0.014)
+    est.update(0.0171)                          # quantile 0.0171: moved 3.1 ms
+    assert est.value == pytest.approx(0.018)
+    for lag in (0.2, 0.2, 0.2):
+        est.update(lag)
+    assert est.value == pytest.approx(0.1)     # capped

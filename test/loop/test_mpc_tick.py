@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
-from nao_locomotion.loop.mpc_tick import MpcTick, MpcTickParams, tilt
+from nao_locomotion.loop.mpc_tick import LATENCY_RESOLUTION, MpcTick, MpcTickParams, tilt
 from nao_locomotion.loop.tick_io import BaseEstimate, JointSample, Level, TickInputs
 from nao_locomotion.model import MOTOR_JOINTS
 from nao_locomotion.mpc import CentroidalMPC
@@ -171,8 +171,11 @@ def test_late_plans_are_counted_and_the_measured_latency_is_compensated(mpc):
     assert tick.stats["late_ticks"] == 1
     for _ in range(2):
         tick.record_latency(0.012)
-    # Upper quartile of 12, 35, 12, 12 ms.
-    assert tick.latency.value == pytest.approx(np.quantile([0.012, 0.035, 0.012, 0.012], 0.75))
+    # Upper quartile of 12, 35, 12, 12 ms (17.75), rounded up to the 2 ms resolution.
+    quartile = np.quantile([0.012, 0.035, 0.012, 0.012], 0.75)
+    assert tick.latency.value == pytest.approx(
+        np.ceil(quartile / LATENCY_RESOLUTION) * LATENCY_RESOLUTION)
+    assert tick.latency.value == pytest.approx(0.018)
     out = tick.step(_inputs(mpc, T + 0.02), T + 0.02)
     assert out.state_time == T + 0.02
     assert out.result.t0 == pytest.approx(T + 0.02 + tick.latency.value)

@@ -61,6 +61,37 @@ def test_eliminated_qp_has_the_full_qps_solution(qps, lazy):
     assert eliminated.last_sizes[0] < 0.75 * eliminated.nz
 
 
+@pytest.mark.parametrize("prepared_stages", ["1..N-1", "even"])
+def test_a_prepared_reduction_merged_with_the_rest_has_the_full_qps_solution(
+        qps, prepared_stages):
+    """The real-time iteration reduces some stages ahead and the others at the solve: the
+    merged QP is the full one (its batches differ: another factorisation per batch)."""
+    ocp, captured = qps
+    ref = reference(ocp)
+    eliminated = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, tol=1e-9, max_iter=100)
+    stages = np.zeros(N + 1, bool)
+    if prepared_stages == "even":
+        stages[0:N:2] = True
+    else:
+        stages[1:N] = True
+    for blocks, lx, ux, lu, uu, lg, ug in captured:
+        part = eliminated.prepare(blocks, lu, uu, lg, ug, stages)
+        assert np.all(part.dims["nu"][~stages] == 0) and np.all(part.dims["nu"][stages] > 0)
+        full = ref.solve_stages(blocks, lx, ux, lu, uu, lg, ug)
+        merged = eliminated.solve_stages(blocks, lx, ux, lu, uu, lg, ug, prepared=part)
+        assert full.success and merged.success, (full.status, merged.status)
+        np.testing.assert_allclose(merged.dx, full.dx, atol=1e-6)
+        np.testing.assert_allclose(merged.du[:, :ocp.nj], full.du[:, :ocp.nj], atol=1e-5)
+        np.testing.assert_allclose(merged.du[:, ocp.nj:], full.du[:, ocp.nj:], atol=1e-3)
+        # A part less some stages, those reduced at the solve instead: the same QP.
+        drop = np.zeros(N + 1, bool)
+        drop[np.flatnonzero(stages)[:3]] = True
+        again = eliminated.solve_stages(blocks, lx, ux, lu, uu, lg, ug,
+                                        prepared=part.without(drop))
+        np.testing.assert_allclose(again.dx, merged.dx, atol=1e-8)
+        np.testing.assert_allclose(again.du, merged.du, atol=1e-6)
+
+
 def test_lazy_joint_velocity_rows_are_exact_when_limits_bind(qps):
     ocp, captured = qps
     blocks, lx, ux, lu, uu, lg, ug = captured[0]

@@ -215,6 +215,7 @@ class CentroidalMpcNode(Node):
             self.get_logger().error("estimated tilt beyond fall_tilt: fallen; holding the "
                                     "measured posture")
         self._publish(outcome, seen)
+        self.tick.prepare_next()  # while the next estimate is still to come
 
     # ---- outputs ---------------------------------------------------------------------
     def _publish(self, outcome: TickOutcome, seen: float | None) -> None:
@@ -252,7 +253,10 @@ class CentroidalMpcNode(Node):
             "constraint_violation": f"{result.constraint_violation:.3g}",
             "cause": result.cause, "slack": f"{result.slack:.3g}",
             "latency_ms": f"{1e3 * latency:.2f}", "clock_lag_ms": f"{1e3 * lag:.1f}",
-            "late": late, "state_time": f"{outcome.state_time:.6f}", **self.tick.stats}))
+            "late": late, "state_time": f"{outcome.state_time:.6f}",
+            "prepared": bool(result.extras.get("prepared", False)),
+            "prepare_time_ms": f"{1e3 * result.extras.get('prepare_time', 0.0):.2f}",
+            **self.tick.stats}))
         if outcome.state_time - self._visualized < self.params["visualization_period"] - EPS:
             return
         self._visualized = outcome.state_time

@@ -53,3 +53,18 @@ class ContactSchedule:
         ones = np.ones((horizon + 1, 2))
         zeros = np.zeros((horizon + 1, 2))
         return cls(t0, dt, ones, zeros, zeros.copy())
+
+
+def align_schedule(schedule: ContactSchedule, t0: float, dt: float,
+                   horizon: int) -> ContactSchedule:
+    """``schedule`` sampled at ``t0 + k dt``, k = 0..horizon (s): each node takes the value
+    at the last schedule node at or before it (contacts are piecewise constant), the last
+    node repeating past the schedule's end. The scheduler's ticks and the MPC's need not
+    coincide (another node, another timer phase, a schedule one tick old), and the MPC
+    prepares a tick ahead on the schedule it has."""
+    times = t0 + dt * np.arange(horizon + 1)
+    index = np.floor((times - schedule.t0) / schedule.dt + 1e-6).astype(int)
+    index = np.clip(index, 0, schedule.horizon)
+    return ContactSchedule(t0=t0, dt=dt, contact=schedule.contact[index].copy(),
+                           swing_vz=schedule.swing_vz[index].copy(),
+                           swing_progress=schedule.swing_progress[index].copy())

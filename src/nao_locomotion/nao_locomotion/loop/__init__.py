@@ -8,7 +8,6 @@ runs and tuning.
 
 from nao_locomotion.loop.mpc_observation import mpc_observation
 from nao_locomotion.loop.mpc_tick import MpcTick
-from nao_locomotion.loop.schedule_alignment import align_schedule
 from nao_locomotion.loop.stack_loop import LoopParams, StackLoop, TickRecord
 
-__all__ = ["LoopParams", "MpcTick", "StackLoop", "TickRecord", "align_schedule", "mpc_observation"]
+__all__ = ["LoopParams", "MpcTick", "StackLoop", "TickRecord", "mpc_observation"]

@@ -181,24 +181,39 @@ class LatencyEstimate:
         quantile: fraction of them the estimate covers (0.75: three plans in four arrive
             before their stamp and wait for it).
         max_latency: cap (s): beyond it the estimate is stale anyway.
+        resolution: the estimate is held until the quantile moves more than this (s) from
+            it, then rounded up to a multiple of it (0: the quantile itself). Consecutive
+            ticks then start exactly one period apart, which the MPC's preparation of the
+            next tick needs (``CentroidalMPC.prepare``).
     """
 
-    def __init__(self, window: int = 50, quantile: float = 0.75, max_latency: float = 0.1):
-        if window < 1 or not 0.0 <= quantile <= 1.0 or max_latency < 0.0:
-            raise ValueError("window >= 1, quantile in [0, 1], max_latency >= 0 required")
+    def __init__(self, window: int = 50, quantile: float = 0.75, max_latency: float = 0.1,
+                 resolution: float = 0.0):
+        if (window < 1 or not 0.0 <= quantile <= 1.0 or max_latency < 0.0
+                or resolution < 0.0):
+            raise ValueError("window >= 1, quantile in [0, 1], max_latency >= 0 and "
+                             "resolution >= 0 required")
         self.window, self.quantile, self.max_latency = window, quantile, max_latency
+        self.resolution = resolution
         self.reset()
 
     def reset(self) -> None:
         self._lags: list[float] = []
+        self._value = 0.0
 
     def update(self, latency: float) -> None:
         """Add one measured latency (s); non-finite or negative values are ignored."""
-        if np.isfinite(latency) and latency >= 0.0:
-            self._lags.append(min(float(latency), self.max_latency))
-            del self._lags[:-self.window]
+        if not (np.isfinite(latency) and latency >= 0.0):
+            return
+        self._lags.append(min(float(latency), self.max_latency))
+        del self._lags[:-self.window]
+        q, res = float(np.quantile(self._lags, self.quantile)), self.resolution
+        if res <= 0.0:
+            self._value = q
+        elif len(self._lags) == 1 or abs(q - self._value) > res:
+            self._value = min(float(np.ceil(q / res - 1e-9)) * res, self.max_latency)
 
     @property
     def value(self) -> float:
         """The estimate (s); 0 before any measurement (no compensation)."""
-        return float(np.quantile(self._lags, self.quantile)) if self._lags else 0.0
+        return self._value

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.gait.contact_schedule import ContactSchedule, align_schedule
 from nao_locomotion.loop.latency_compensation import (
     LatencyCompensator,
     LatencyEstimate,
@@ -37,7 +37,6 @@ from nao_locomotion.loop.latency_compensation import (
     constant_velocity,
 )
 from nao_locomotion.loop.mpc_observation import mpc_observation
-from nao_locomotion.loop.schedule_alignment import align_schedule
 from nao_locomotion.loop.tick_io import Level, Posture, TickInputs, TickOutcome
 from nao_locomotion.model import MOTOR_JOINTS
 from nao_locomotion.model.standing_wrench import even_sole_wrenches
@@ -74,6 +73,9 @@ PREDICTIONS = ("committed_plan", "constant_velocity")
 #: Longest latency the plan is predicted over (s): in-process, full compensation beyond
 #: 40 ms fell (docs/walking.md, real time).
 MAX_LAG = 0.04
+#: Steps of the compensated latency (s): held within them, consecutive plans start one
+#: period apart, as the MPC's preparation of the next tick assumes.
+LATENCY_RESOLUTION = 0.002
 #: Standing ticks solved before the first real one: a process's first solves are several
 #: times slower, and in real time a slow first tick leaves the robot on a stale plan.
 WARM_UP_TICKS = 5
@@ -109,7 +111,8 @@ class MpcTick:
         self.standing = Posture({n: float(standing[self.robot.q_index[n]]) for n in MOTOR_JOINTS},
                                 even_sole_wrenches(self.robot, standing))
         self.compensator = LatencyCompensator(mpc.model)
-        self.latency = LatencyEstimate(window=50, quantile=0.75, max_latency=MAX_LAG)
+        self.latency = LatencyEstimate(window=50, quantile=0.75, max_latency=MAX_LAG,
+                                       resolution=LATENCY_RESOLUTION)
         self._warm_up(standing)
         self.reset()
 
@@ -119,6 +122,7 @@ class MpcTick:
         self.compensator.reset()
         self.latency.reset()
         self.fallen = False
+        self._next_plan: float | None = None
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0,
                       "no_command": 0, "late_ticks": 0}
 
@@ -164,6 +168,7 @@ class MpcTick:
         q, v, t_plan = self._start(q, v, t)
         schedule = align_schedule(schedule, t_plan, cfg.horizon_dt, cfg.horizon_nodes)
         result = self.mpc.step(Observation(q, v), t_plan, schedule, command)
+        self._next_plan = t_plan + p.control_period
         if result.ok:
             self.compensator.commit(result, t_plan)
         self.stats["ticks"] += 1
@@ -174,6 +179,12 @@ class MpcTick:
         self.stats["overruns"] += result.solve_time > p.control_period
         return TickOutcome(t_plan, t, Level.OK if result.ok else Level.WARN, result.status,
                            result=result, notes=tuple(notes))
+
+    def prepare_next(self) -> float:
+        """Prepare the MPC's next tick (``CentroidalMPC.prepare``), one period after the
+        last plan; call it once that plan is sent. Returns the wall time it took (s)."""
+        t, self._next_plan = self._next_plan, None
+        return 0.0 if t is None else self.mpc.prepare(t)
 
     def record_latency(self, latency: float) -> bool:
         """Report a plan's latency (s, clock in use: its state's stamp to its sending);
@@ -195,6 +206,7 @@ class MpcTick:
         return compensated_start(self.mpc, self.compensator, q, v, t, ahead)
 
     def _forget(self) -> None:
+        self._next_plan = None
         self.mpc.reset()
         self.compensator.reset()
 

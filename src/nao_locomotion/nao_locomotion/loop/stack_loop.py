@@ -211,6 +211,7 @@ class StackLoop:
         if outcome.result is not None:
             self.mpc_tick.record_latency(arrival - t)
         self.delivery.deliver(self.sim.controller, t)
+        self.mpc_tick.prepare_next()
         result = outcome.result
         footholds = np.full((2, 3), np.nan) if result is None else result.footholds
         return TickRecord(

@@ -31,15 +31,17 @@ import casadi as ca
 import numpy as np
 import pinocchio as pin
 
-from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.gait.contact_schedule import ContactSchedule, align_schedule
 from nao_locomotion.model import SOLE_FRAMES, joint_limits, load_robot_model
-from nao_locomotion.mpc.compiled import BufferedFunction, compiled_map
+from nao_locomotion.mpc.compiled import BufferedFunction
 from nao_locomotion.mpc.config import MpcConfig
 from nao_locomotion.mpc.eliminated_qp import EliminatedQp
 from nao_locomotion.mpc.failure import VIOLATION_TOL, NonFiniteDataError, qp_cause, row_names
 from nao_locomotion.mpc.kinematics import reduced_model
+from nao_locomotion.mpc.linearization import Linearization
 from nao_locomotion.mpc.ocp import CORNERS, CentroidalOcp, yaw_of
 from nao_locomotion.mpc.plan_assembly import PlanAssembler
+from nao_locomotion.mpc.preparation import Preparation, copy_reference_state
 from nao_locomotion.mpc.references import ReferenceGenerator
 from nao_locomotion.mpc.result import MpcResult, Observation
 from nao_locomotion.mpc.soft_constraints import SlackPenalties
@@ -81,11 +83,7 @@ class CentroidalMPC:
         self.ocp = ocp = CentroidalOcp(cfg, self.model, q_nominal, bounds)
         self.joint_names = names
         N = cfg.horizon_nodes
-        self._lin = BufferedFunction(compiled_map(ocp.f_linearize, N, compile))
-        self._lin_terminal = BufferedFunction(ocp.f_linearize_terminal)
-        f = ocp.f_linearize  # (name, rows, columns per stage) of each output
-        self._lin_layout = [(f.name_out(i), f.size1_out(i), f.size2_out(i))
-                            for i in range(f.n_out())]
+        self.linearization = Linearization(ocp, N, compile)
         self._add = BufferedFunction(ocp.f_add.map(N + 1))
         self.qp = self._qp_solver(N)
         self.bounds = StageBounds(ocp, N, cfg.bound_inf)
@@ -164,19 +162,19 @@ class CentroidalMPC:
         self._t_plan = None
         self._last = None
         self._contact = None
+        self._prep: Preparation | None = None
+        self._last_inputs = None  # (command, measurement) of the last plan's references
         self.references.reset()
 
     def snapshot(self):
         """The controller's memory (plan, warm start, references), for :meth:`restore`."""
-        ref = self.references.state
-        ref = None if ref is None else type(ref)(ref.com_xy.copy(), ref.yaw, ref.t)
-        return (self._X, self._U, self._t_plan, self._last, ref)
+        return (self._X, self._U, self._t_plan, self._last,
+                copy_reference_state(self.references.state), self._prep, self._last_inputs)
 
     def restore(self, snapshot):
         """Return to a :meth:`snapshot` (e.g. to solve one tick twice)."""
-        self._X, self._U, self._t_plan, self._last, ref = snapshot
-        self.references.state = None if ref is None else type(ref)(ref.com_xy.copy(), ref.yaw,
-                                                                   ref.t)
+        self._X, self._U, self._t_plan, self._last, ref, self._prep, self._last_inputs = snapshot
+        self.references.state = copy_reference_state(ref)
 
     def standing_configuration(self, full: bool = True) -> np.ndarray:
         """The balanced standing pose the MPC regulates to (full or reduced model q)."""
@@ -254,30 +252,6 @@ class CentroidalMPC:
             return standing_guess(self.ocp, x0, params, self.config.horizon_nodes)
         return shifted_plan(self._X, self._U, t - self._t_plan, self.config.horizon_dt, x0)
 
-    def _linearize(self, X, U, P):
-        """Stage blocks (N or N+1, rows, cols) of the QP at the plan, and its cost.
-
-        The matrices other than Q are views into the linearisation's output buffers (a
-        transposed copy of ~1 MB per tick saved): valid until the next call.
-        """
-        N, ndx = self.config.horizon_nodes, self.ocp.ndx
-        out = self._lin(X[:N].T, U.T, X[1:].T, P[:N].T)
-        q_n, qx_n, cost_n = self._lin_terminal(X[N], P[N])
-        blocks: dict[str, np.ndarray] = {}
-        for (name, rows, cols), flat in zip(self._lin_layout, out, strict=True):
-            # Column-major (rows, N * cols): stage k's block is the k-th run of rows * cols.
-            if cols == 1:
-                blocks[name] = flat.reshape(N, rows).copy()
-            elif name == "Q":  # with the terminal block as stage N
-                blocks[name] = np.empty((N + 1, rows, cols))
-                blocks[name][:N] = flat.reshape(N, cols, rows).transpose(0, 2, 1)
-                blocks[name][N] = q_n.reshape(ndx, ndx)
-            else:
-                blocks[name] = flat.reshape(N, cols, rows).transpose(0, 2, 1)
-        blocks["qx"] = np.vstack([blocks["qx"], qx_n])
-        cost = float(blocks["cost"].sum() + cost_n[0])
-        return blocks, cost
-
     def _projected(self, x0):
         """(x0 with its joint angles in their limits, the largest move (rad))."""
         qj = x0[13:]
@@ -305,16 +279,83 @@ class CentroidalMPC:
         return self._failure(t, f"failed: {cause} ({sol.status})", start, iterations, cause,
                              violated, active)
 
+    def _measurement(self, x0):
+        """(com, com velocity, yaw, soles) of x0 that the references are made from."""
+        com, _, rot, pos = self.assembler.node_geometry(x0[6:])
+        rot, pos = rot.reshape(2, 3, 3), pos.reshape(2, 3)  # rot[sole] = R^T
+        sole_yaws = np.arctan2(rot[:, 0, 1], rot[:, 0, 0])
+        return (np.array(com).ravel(), x0[0:3] / self.ocp.mass, yaw_of(x0[9:13]),
+                (pos.copy(), sole_yaws, rot[:, 2, :].copy()))
+
+    def _qps(self):
+        return [qp for qp in (self._hard_qp, self.qp) if qp is not None]
+
+    def prepare(self, t: float) -> float:
+        """Preparation phase of the tick at ``t`` (s) from the last plan (see
+        :mod:`~nao_locomotion.mpc.preparation`): call it once the plan is sent. Does
+        nothing unless ``real_time_iteration`` is on and a plan exists. Returns its wall
+        time (s)."""
+        self._prep = None
+        cfg = self.config
+        if (not cfg.real_time_iteration or self._X is None or self._last_inputs is None
+                or not all(isinstance(qp, EliminatedQp) for qp in self._qps())):
+            return 0.0
+        start = time.perf_counter()
+        try:
+            schedule = align_schedule(self._schedule, t, cfg.horizon_dt, cfg.horizon_nodes)
+            state = copy_reference_state(self.references.state)
+            command, measurement = self._last_inputs
+            params = self.references.update(t, schedule, command, *measurement)
+            self.references.state = copy_reference_state(state)
+            X, U = shifted_plan(self._X, self._U, t - self._t_plan, cfg.horizon_dt, None)
+            blocks, _ = self.linearization.horizon(X, U, params)
+            lg, ug, _, _, lu, uu = self.bounds.for_step(self.bounds.of_schedule(schedule), X, U)
+            stages = np.r_[False, np.ones(cfg.horizon_nodes - 1, bool), False]
+            reductions = {id(qp): qp.prepare(blocks, lu, uu, lg, ug, stages)
+                          for qp in self._qps()}
+        except (RuntimeError, ValueError, np.linalg.LinAlgError):
+            return time.perf_counter() - start  # the tick is then solved in full
+        self._prep = Preparation(t, X, U, params, blocks, reductions, state, command,
+                                 measurement)
+        self._prep.time = time.perf_counter() - start
+        return self._prep.time
+
+    def _prepared_tick(self, x0, t, schedule, measurement, sqp_iterations):
+        """(params, X, U, blocks, prepared reductions, preparation time) of a tick that
+        uses the preparation, or None (then it is solved in full). Its references are
+        those of the prepared time, which is t to within ``TIME_TOL``."""
+        prep, self._prep = self._prep, None
+        if prep is None or not prep.matches(t, sqp_iterations):
+            return None
+        state = copy_reference_state(self.references.state)
+        self.references.state = copy_reference_state(prep.reference_state)
+        params = self.references.update(prep.t, schedule, prep.command, *prep.measurement,
+                                        node0_soles=(measurement[3][0], measurement[3][2]))
+        redo, terminal = prep.changed_stages(params)
+        if not prep.worthwhile(redo):
+            self.references.state = state
+            return None
+        X = prep.X.copy()
+        X[0] = x0
+        self.linearization.stages(prep.blocks, X, prep.U, params, redo, terminal)
+        parts = {key: part.without(redo) for key, part in prep.reductions.items()}
+        self._redone = int(redo.sum())
+        return params, X, prep.U, prep.blocks, parts, prep.time
+
     def _solve(self, x0, t, schedule, command, sqp_iterations, start):
         projection = 0.0
         if self.config.soft_constraints:
             x0, projection = self._projected(x0)
-        com, _, rot, pos = self.assembler.node_geometry(x0[6:])
-        rot, pos = rot.reshape(2, 3, 3), pos.reshape(2, 3)  # rot[sole] = R^T
-        sole_yaws = np.arctan2(rot[:, 0, 1], rot[:, 0, 0])
-        params = self.references.update(t, schedule, command, com, x0[0:3] / self.ocp.mass,
-                                        yaw_of(x0[9:13]), (pos, sole_yaws, rot[:, 2, :]))
-        X, U = self._warm_start(x0, t, params)
+        measurement = self._measurement(x0)
+        self._redone = 0
+        prepared = self._prepared_tick(x0, t, schedule, measurement, sqp_iterations)
+        parts: dict = {}
+        prepare_time = 0.0
+        if prepared is not None:
+            params, X, U, blocks, parts, prepare_time = prepared
+        else:
+            params = self.references.update(t, schedule, command, *measurement)
+            X, U = self._warm_start(x0, t, params)
         stage_bounds = self.bounds.of_schedule(schedule)
         self._contact = schedule.contact
         for qp in (self.qp, self._diagnostic_qp):
@@ -324,13 +365,13 @@ class CentroidalMPC:
         timing = dict.fromkeys(("linearize_time", "qp_time", "qp_total_time"), 0.0)
         for _ in range(max(1, sqp_iterations)):
             lin_start = time.perf_counter()
-            blocks, _ = self._linearize(X, U, params)
+            if not parts:
+                blocks, _ = self.linearization.horizon(X, U, params)
             timing["linearize_time"] += time.perf_counter() - lin_start
             lg, ug, lx, ux, lu, uu = self.bounds.for_step(stage_bounds, X, U)
-            for qp in (self._hard_qp, self.qp):  # (elastic: the slacks only if needed)
-                if qp is None:
-                    continue
-                sol = qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug)
+            for qp in self._qps():  # (elastic: the slacks only if needed)
+                sol = (qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug, parts[id(qp)])
+                       if parts else qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug))
                 iterations += sol.iterations
                 timing["qp_time"] += sol.solve_time
                 timing["qp_total_time"] += sol.total_time
@@ -344,6 +385,7 @@ class CentroidalMPC:
                                      iterations, "excessive_slack", sol.slack_rows)
             X = self._add(X.T, sol.dx.T)[0].reshape(-1, self.ocp.nx).copy()
             U = U + sol.du
+            parts = {}
             if max(np.max(np.abs(sol.dx)), np.max(np.abs(sol.du))) < 1e-9:
                 break
         if not (np.all(np.isfinite(X)) and np.all(np.isfinite(U))):
@@ -351,10 +393,12 @@ class CentroidalMPC:
                                  "non_finite_plan")
         self._X, self._U, self._t_plan = X, U, t
         self._schedule, self._params = schedule, params
+        self._last_inputs = (command, measurement)
         footholds = getattr(self.references, "footholds", np.full((2, 3), np.nan)).copy()
         result = self.assembler.result(t, X, U, params, stage_bounds, iterations, start,
                                        footholds)
-        result.extras.update(timing, qp_accepted=sol.accepted)
+        result.extras.update(timing, qp_accepted=sol.accepted, prepared=prepared is not None,
+                             prepare_time=prepare_time, redone_stages=self._redone)
         if sol.accepted:
             result.status = f"ok: last iterate accepted ({sol.status.split(' (')[0]})"
         result.slack, result.projection = sol.slack, projection

@@ -39,6 +39,7 @@ from nao_locomotion.mpc.soft_constraints import (
     slack_report,
     soft_fields,
 )
+from nao_locomotion.mpc.stage_reduction import StageReduction
 from nao_locomotion.mpc.structured_qp import QpSolution
 
 ACCEPTED = (1, 2)  #: HPIPM statuses (iteration cap, minimum step) whose iterate may be used
@@ -135,6 +136,8 @@ class EliminatedQp:
         #: interior-point iterations (walking in place: p95 14 instead of 16, max 16 not 22)
         self.input_scale = np.ones(nu)
         self._slack_table: np.ndarray | None = None
+        self._row_batches: list = []
+        self._bx_batches: list = []
         self._last_iterate: tuple[np.ndarray, np.ndarray] | None = None
 
     def _finite(self, a):
@@ -151,14 +154,18 @@ class EliminatedQp:
         for ks in groups.values():
             yield np.array(ks), [m[ks[0]] for m in masks]
 
-    def _reduce(self, blocks, lu, uu, lg, ug, input_rows):
-        """The reduced QP's stages 0 … N-1 as batches, and the maps back to δu.
+    def reduce(self, blocks, lu, uu, lg, ug, stages=None, input_rows=None) -> StageReduction:
+        """The reduced QP of stages 0 … N-1 (or those ``stages`` (N+1,) marks) as batches.
 
-        ``input_rows`` (N, nu) marks the inputs whose bounds become rows if eliminated.
-        Returns (data, dims, maps): HPIPM field batches, per-stage sizes, and
-        ``(stages, M, T, t)`` batches with δu = M δx + T v + t.
+        ``input_rows`` (N, nu) marks the inputs whose bounds become rows if eliminated
+        (default: all). Bounds are finite or ±inf (see :meth:`solve_stages`).
         """
         N = self.N
+        if stages is None:
+            stages = np.r_[np.ones(N, bool), False]
+        if input_rows is None:
+            input_rows = np.ones(lu.shape, bool)
+        part = StageReduction.empty(N, stages)
         lo, hi = lg - blocks["c"], ug - blocks["c"]  # bounds of C δx + D δu
         fixed = uu <= lu
         eq = (hi - lo <= 0) & np.isfinite(lo)
@@ -166,23 +173,20 @@ class EliminatedQp:
             eq[0] = False  # stage 0's rows stay (soft) rows: the measured state may break them
         ineq = ~eq & (np.isfinite(lo) | np.isfinite(hi))
         bounded = np.isfinite(lu) | np.isfinite(uu)
-        data: dict[str, list[tuple[np.ndarray, np.ndarray]]] = {}
-        maps: list[tuple] = []
-        self._g_labels = [np.zeros(0, np.int64)] * (N + 1)
-        self._bu_labels = [np.zeros(0, np.int64)] * (N + 1)
-        self._row_batches: list[tuple] = []
-        dims = {d: np.zeros(N + 1, dtype=np.int32) for d in ("nx", "nu", "nbx", "nbu", "ng")}
         for ks, (fixed_k, eq_k, ineq_k, bounded_k, rows_k) in self._groups(
                 (fixed, eq, ineq, bounded, input_rows & bounded)):
+            ks = ks[stages[ks]]
+            if not ks.size:
+                continue
             De = blocks["D"][ks][:, eq_k]
             touched = ~fixed_k & (np.abs(De).max(axis=(0, 1), initial=0.0) > 0)
             for sel, factors in equality_factors(De[:, :, touched], self.rank_tol):
                 self._reduce_group(ks[sel], factors, blocks, lu, uu, lo, hi, fixed_k, eq_k,
-                                   ineq_k, bounded_k, rows_k, touched, data, dims, maps)
-        return data, dims, maps
+                                   ineq_k, bounded_k, rows_k, touched, part)
+        return part
 
     def _reduce_group(self, ks, factors, blocks, lu, uu, lo, hi, fixed, eq, ineq, bounded,
-                      input_rows, touched, data, dims, maps):
+                      input_rows, touched, part: StageReduction):
         """One batch of stages sharing a pattern: the reduced stage QP and its map to δu.
 
         δu = M δx + T v + t where M is non-zero only on the rows J of the inputs the
@@ -240,56 +244,62 @@ class EliminatedQp:
         row_labels = np.concatenate([r[4] for r in rows])
         RMS = R[:, :, J] @ MJ + S  # ∂²/∂u∂x of the stage cost after the substitution
         Rt = _mv(R, t) + qu
-        add = data.setdefault
+        add, dims = part.add, part.dims
         # Node 0 is the pinned estimate (no state variable); stages come sorted.
         first = 1 if ks[0] == 0 else 0
         x = slice(first, None)
         if first < G:
             kx, MJx = ks[x], MJ[x]
             MJt = _tr(MJx)
-            add("Q", []).append((kx, blocks["Q"][kx] + MJt @ RMS[x][:, J]
-                                 + _tr(MJt @ S[x][:, J])))
-            add("q", []).append((kx, blocks["qx"][kx] + _mv(MJt, Rt[x][:, J])
-                                 + _mv(_tr(S[x]), t[x])))
-            add("S", []).append((kx, T_times(RMS[x], x)))
-            add("A", []).append((kx, blocks["A"][kx] + B[x][:, :, J] @ MJx))
+            add("Q", kx, blocks["Q"][kx] + MJt @ RMS[x][:, J] + _tr(MJt @ S[x][:, J]))
+            add("q", kx, blocks["qx"][kx] + _mv(MJt, Rt[x][:, J]) + _mv(_tr(S[x]), t[x]))
+            add("S", kx, T_times(RMS[x], x))
+            add("A", kx, blocks["A"][kx] + B[x][:, :, J] @ MJx)
             if Dg.shape[1]:  # (empty fields are not passed to HPIPM at all)
-                add("C", []).append((kx, Cg[x]))
-                add("D", []).append((kx, Dg[x]))
-                add("lg", []).append((kx, lg[x]))
-                add("ug", []).append((kx, ug[x]))
-                self._row_batches.append((kx, Cg[x], Dg[x], lg[x], ug[x], row_labels))
+                add("C", kx, Cg[x])
+                add("D", kx, Dg[x])
+                add("lg", kx, lg[x])
+                add("ug", kx, ug[x])
+                part.row_batches.append((kx, Cg[x], Dg[x], lg[x], ug[x], row_labels))
             dims["nx"][kx], dims["ng"][kx] = ndx, Dg.shape[1]
             for k in kx:
-                self._g_labels[k] = row_labels
+                part.g_labels[k] = row_labels
         if first and Dg.shape[1]:  # node 0: rows on its fixed state alone are met or dropped
             keep = np.abs(Dg[0]).sum(axis=1) > 0
-            add("D", []).append((ks[:1], Dg[:1, keep]))
-            add("lg", []).append((ks[:1], lg[:1, keep]))
-            add("ug", []).append((ks[:1], ug[:1, keep]))
+            add("D", ks[:1], Dg[:1, keep])
+            add("lg", ks[:1], lg[:1, keep])
+            add("ug", ks[:1], ug[:1, keep])
             dims["ng"][0] = int(keep.sum())
-            self._g_labels[0] = row_labels[keep]
-            self._row_batches.append((ks[:1], None, Dg[:1, keep], lg[:1, keep], ug[:1, keep],
+            part.g_labels[0] = row_labels[keep]
+            part.row_batches.append((ks[:1], None, Dg[:1, keep], lg[:1, keep], ug[:1, keep],
                                       row_labels[keep]))
-        add("R", []).append((ks, times_T(T_times(R))))
-        add("r", []).append((ks, np.concatenate([_mv(V0t, Rt[:, J]), Rt[:, K] * sK], axis=1)))
-        add("B", []).append((ks, times_T(B)))
-        add("b", []).append((ks, b + _mv(B, t)))
+        add("R", ks, times_T(T_times(R)))
+        add("r", ks, np.concatenate([_mv(V0t, Rt[:, J]), Rt[:, K] * sK], axis=1))
+        add("B", ks, times_T(B))
+        add("b", ks, b + _mv(B, t))
         ob = np.flatnonzero(bounded[K])
-        add("idxbu", []).append((ks, np.broadcast_to(nw + ob, (G, len(ob)))))
-        add("lbu", []).append((ks, lu[:, K[ob]] / sK[ob]))
-        add("ubu", []).append((ks, uu[:, K[ob]] / sK[ob]))
+        add("idxbu", ks, np.broadcast_to(nw + ob, (G, len(ob))))
+        add("lbu", ks, lu[:, K[ob]] / sK[ob])
+        add("ubu", ks, uu[:, K[ob]] / sK[ob])
         dims["nu"][ks], dims["nbu"][ks] = nv, len(ob)
         bu = np.where(self.soft_inputs[K[ob]], labels(JOINT_VELOCITY, K[ob]), -1)
         for k in ks:
-            self._bu_labels[k] = bu
-        maps.append((ks, M, T, t))
+            part.bu_labels[k] = bu
+        part.maps.append((ks, M, T, t))
 
-    def solve_stages(self, blocks, lx, ux, lu, uu, lg, ug) -> QpSolution:
+    def prepare(self, blocks, lu, uu, lg, ug, stages) -> StageReduction:
+        """The reduction of the stages ``stages`` (N+1,) marks, from blocks and bounds as
+        :meth:`solve_stages` takes them: the part of a later solve that does not change."""
+        return self.reduce(blocks, *(self._finite(a) for a in (lu, uu, lg, ug)), stages)
+
+    def solve_stages(self, blocks, lx, ux, lu, uu, lg, ug,
+                     prepared: StageReduction | None = None) -> QpSolution:
         """Solve from stage blocks (see ``StructuredQp.solve``) and per-stage bounds.
 
         ``lx``/``ux`` (N+1, ndx) bound δx (row 0 must be zero: the pinned estimate),
         ``lu``/``uu`` (N, nu) bound δu, ``lg``/``ug`` (N, ng) the path rows.
+        ``prepared``: a :meth:`prepare` d reduction whose stages are the same in
+        ``blocks`` and the bounds; the other stages are reduced now.
 
         With ``lazy_input_rows`` the bounds of eliminated inputs (joint velocity limits) are
         first left out; the QP is solved again with the rows of the inputs that violate them.
@@ -298,10 +308,16 @@ class EliminatedQp:
         """
         start = time.perf_counter()
         lu, uu, lg, ug = (self._finite(a) for a in (lu, uu, lg, ug))
-        rows = np.zeros(lu.shape, bool) if self.lazy_input_rows else np.ones(lu.shape, bool)
+        lazy = self.lazy_input_rows and prepared is None
+        rows = np.zeros(lu.shape, bool) if lazy else np.ones(lu.shape, bool)
         iterations, qp_time = 0, 0.0
         for attempt in range(3):
-            dX, dU, sol, t_qp = self._solve_reduced(blocks, lx, ux, lu, uu, lg, ug, rows)
+            if prepared is None:
+                part = self.reduce(blocks, lu, uu, lg, ug, input_rows=rows)
+            else:
+                now = np.r_[np.ones(self.N, bool), False] & ~prepared.stages
+                part = prepared.merged(self.reduce(blocks, lu, uu, lg, ug, now))
+            dX, dU, sol, t_qp = self._solve_reduced(blocks, lx, ux, part)
             iterations, qp_time = iterations + sol.iterations, qp_time + t_qp
             tol = 10 * self.solver.tol
             violated = ~rows & ((dU < lu - tol) | (dU > uu + tol))
@@ -322,11 +338,12 @@ class EliminatedQp:
                           accepted=accepted, residuals=sol.residuals, slack=slack,
                           slack_rows=slack_rows)
 
-    def _solve_reduced(self, blocks, lx, ux, lu, uu, lg, ug, input_rows):
+    def _solve_reduced(self, blocks, lx, ux, part: StageReduction):
         N = self.N
-        data, dims, maps = self._reduce(blocks, lu, uu, lg, ug, input_rows)
-        data["Q"].append((np.array([N]), blocks["Q"][N:]))
-        data["q"].append((np.array([N]), blocks["qx"][N:]))
+        data = {name: list(batches) for name, batches in part.data.items()}
+        dims = {name: sizes.copy() for name, sizes in part.dims.items()}
+        data.setdefault("Q", []).append((np.array([N]), blocks["Q"][N:]))
+        data.setdefault("q", []).append((np.array([N]), blocks["qx"][N:]))
         dims["nx"][N] = self.ndx
         lo, hi = self._finite(lx), self._finite(ux)
         bounded = np.isfinite(lo) | np.isfinite(hi)
@@ -344,10 +361,11 @@ class EliminatedQp:
             self._bx_batches.append((ks, idx, lo[ks][:, idx], hi[ks][:, idx], bx))
             for k in ks:
                 bx_labels[k] = bx
+        self._row_batches = part.row_batches
         self._slack_table = None
         if self.penalties is not None:
-            self._slack_table = soft_fields(self.penalties, dims, self._g_labels, bx_labels,
-                                            self._bu_labels, data, self.stage_contact)
+            self._slack_table = soft_fields(self.penalties, dims, part.g_labels, bx_labels,
+                                            part.bu_labels, data, self.stage_contact)
         self.last_sizes = (int(dims["nx"].sum() + dims["nu"].sum()), int(dims["ng"].sum()))
         qp_start = time.perf_counter()
         sol = self.solver.solve(dims, data)
@@ -355,7 +373,7 @@ class EliminatedQp:
         dX = sol.X[:, :self.ndx].copy()
         dX[0] = 0.0
         dU = np.zeros((N, self.nu))
-        for ks, M, T, t in maps:
+        for ks, M, T, t in part.maps:
             dU[ks] = _mv(M, dX[ks]) + _mv(T, sol.U[ks, :T.shape[2]]) + t
         self._last_iterate = (sol.X, sol.U)
         return dX, dU, sol, qp_time

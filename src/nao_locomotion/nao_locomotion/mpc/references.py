@@ -117,7 +117,8 @@ class ReferenceGenerator:
     def reset(self):
         self.state = None
 
-    def update(self, t, schedule: ContactSchedule, command, com, com_velocity, yaw, soles):
+    def update(self, t, schedule: ContactSchedule, command, com, com_velocity, yaw, soles,
+               node0_soles=None):
         """Stage parameters.
 
         Args:
@@ -126,6 +127,8 @@ class ReferenceGenerator:
             yaw: estimated base heading (rad). soles: ``(positions, yaws, normals)`` of
                 the estimate's soles: (2, 3) origins (m), (2,) yaws (rad), (2, 3) unit
                 normals (world).
+            node0_soles: ``(positions, normals)`` of node 0's soles for its height and tilt
+                feedback, when node 0 is a newer state than ``soles`` (default: those).
         """
         positions, sole_yaws, normals = soles
         vx, vy, wz = (float(c) for c in command)
@@ -175,7 +178,8 @@ class ReferenceGenerator:
                                               positions[foot], com_path, yaws, v_world,
                                               capture, standing[1 - foot])
             standing[foot] = (target, yaw_td)
-        self._node0_feedback(p[0], positions[:, 2], normals[:, :2])
+        node0_positions, node0_normals = node0_soles or (positions, normals)
+        self._node0_feedback(p[0], node0_positions[:, 2], node0_normals[:, :2])
         return p
 
     def _node0_feedback(self, p0, heights, tilts):

@@ -24,13 +24,16 @@ def standing_guess(ocp, x0: np.ndarray, params: np.ndarray, horizon: int):
     return np.tile(x0, (horizon + 1, 1)), U
 
 
-def shifted_plan(X: np.ndarray, U: np.ndarray, elapsed: float, dt: float, x0: np.ndarray):
-    """(X, U) of a plan made ``elapsed`` s ago (nodes ``dt`` s apart) at the new nodes."""
+def shifted_plan(X: np.ndarray, U: np.ndarray, elapsed: float, dt: float,
+                 x0: np.ndarray | None):
+    """(X, U) of a plan made ``elapsed`` s ago (nodes ``dt`` s apart) at the new nodes,
+    node 0 pinned to ``x0`` (None: the plan's own prediction there)."""
     N = U.shape[0]
     s = np.clip(elapsed / dt + np.arange(N + 1), 0.0, N)
     lo = np.minimum(np.floor(s).astype(int), N - 1)
     w = (s - lo)[:, None]
     X = (1 - w) * X[lo] + w * X[lo + 1]
     X[:, 9:13] /= np.linalg.norm(X[:, 9:13], axis=1, keepdims=True)
-    X[0] = x0
+    if x0 is not None:
+        X[0] = x0
     return X, U[lo[:N]].copy()

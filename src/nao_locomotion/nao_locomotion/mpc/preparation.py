@@ -1,0 +1,90 @@
+"""The real-time iteration's split of a tick: preparation before the estimate, feedback after.
+
+Diehl's real-time iteration does the part of a Gauss-Newton step that needs no measurement
+while the controller would otherwise wait for one. In this OCP node 0 is the estimate,
+pinned, and stage k ≥ 1 of the linearisation depends only on the plan and the stage
+parameters. So once a plan is sent, :meth:`CentroidalMPC.prepare
+<nao_locomotion.mpc.controller.CentroidalMPC.prepare>` readies the tick one control period
+later:
+
+1. the plan shifted to that tick (node 0 its own prediction);
+2. stage parameters from the schedule aligned to that tick (its last node repeated) and
+   the latest estimate and command: the references lag one tick;
+3. the linearisation of the whole horizon and the elimination of stages 1 … N-1
+   (:class:`~nao_locomotion.mpc.stage_reduction.StageReduction`).
+
+When the tick's estimate and schedule arrive, the feedback phase recomputes the stage
+parameters from the real schedule (the same lagged estimate and command; node 0's height
+and tilt feedback from the new estimate) and redoes, stage by stage, what changed: stage 0
+always (the new estimate), and every stage whose parameters differ from the prepared ones
+(a phase change entering the horizon's end, a touchdown). HPIPM then solves. The result
+is the Gauss-Newton step the full tick would take with the previous tick's references.
+A tick at another time than prepared, or one that changes many stages, is solved in full.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nao_locomotion.mpc.references import ReferenceState
+
+#: A tick within this of the prepared time (s) is the prepared tick (stamps are in ns).
+TIME_TOL = 1e-6
+#: Stage parameters closer than this (SI units) to the prepared ones are the same: the
+#: swing height reference is a running sum, whose rounding differs with the node it
+#: starts at (1e-18 m).
+PARAM_TOL = 1e-9
+#: Past this fraction of the stages changed, the tick is solved in full: one call of the
+#: horizon's linearisation costs less than many of a single stage's.
+MAX_CHANGED_FRACTION = 0.25
+
+
+@dataclass
+class Preparation:
+    """What the preparation phase made for the tick at ``t``.
+
+    Attributes:
+        t: the tick's time (s, node 0).
+        X / U: the shifted plan (N+1, nx) / (N, nu), node 0 predicted.
+        params: (N+1, N_PARAM) stage parameters it was linearised with.
+        blocks: the linearisation's stage blocks (valid until the next full one).
+        reductions: ``id(qp)`` -> the reduction of stages 1 … N-1 for each QP solved.
+        reference_state: the reference generator's memory before the preparation.
+        command / measurement: the command and ``(com, com velocity, yaw, soles)`` the
+            references were made from (the previous tick's).
+        time: wall time it took (s).
+    """
+
+    t: float
+    X: np.ndarray
+    U: np.ndarray
+    params: np.ndarray
+    blocks: dict
+    reductions: dict
+    reference_state: ReferenceState | None
+    command: np.ndarray
+    measurement: tuple
+    time: float = 0.0
+
+    def matches(self, t: float, sqp_iterations: int) -> bool:
+        """Whether a tick at ``t`` taking ``sqp_iterations`` can use this preparation."""
+        return sqp_iterations <= 1 and abs(t - self.t) <= TIME_TOL
+
+    def changed_stages(self, params: np.ndarray) -> tuple[np.ndarray, bool]:
+        """((N+1,) stages 0 … N-1 to linearise and eliminate again, whether the terminal
+        node changed) for the tick's stage parameters ``params``."""
+        differ = np.any(np.abs(params - self.params) > PARAM_TOL, axis=1)
+        redo = differ.copy()
+        redo[0] = True
+        redo[-1] = False
+        return redo, bool(differ[-1])
+
+    @staticmethod
+    def worthwhile(redo: np.ndarray) -> bool:
+        return int(redo.sum()) <= max(1, int(MAX_CHANGED_FRACTION * (len(redo) - 1)))
+
+
+def copy_reference_state(state: ReferenceState | None) -> ReferenceState | None:
+    return None if state is None else ReferenceState(state.com_xy.copy(), state.yaw, state.t)

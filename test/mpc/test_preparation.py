@@ -1,0 +1,113 @@
+"""The real-time iteration's split tick against the full tick of the same QP."""
+
+import numpy as np
+import pytest
+from schedules import single_step
+
+from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.model import load_robot_model
+from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
+
+N, DT = 25, 0.02
+T = 3.0
+COMMAND = (0.1, 0.0, 0.0)
+
+
+@pytest.fixture(scope="module")
+def mpcs():
+    robot = load_robot_model()
+    return (CentroidalMPC(MpcConfig(real_time_iteration=True), robot),
+            CentroidalMPC(MpcConfig(real_time_iteration=False), robot))
+
+
+@pytest.fixture
+def observation(mpcs):
+    q = mpcs[0].standing_configuration()
+    q[2] -= 0.003
+    v = np.zeros(mpcs[0].robot.nv)
+    v[0] = 0.04
+    return Observation(q, v)
+
+
+def two_ticks(mpcs, observation, first, second, t_second=T + DT, prepare_at=T + DT):
+    """Both MPCs solve ``first`` at T, the split one prepares ``prepare_at``, both solve
+    ``second`` from the same estimate: its references are those the split tick lags."""
+    out = []
+    for mpc in mpcs:
+        mpc.reset()
+        assert mpc.step(observation, T, first, COMMAND).ok
+        out.append(mpc.prepare(prepare_at))
+        out.append(mpc.step(observation, t_second, second, COMMAND))
+    return out
+
+
+def assert_same_plan(a, b):
+    assert a.ok and b.ok, (a.status, b.status)
+    np.testing.assert_allclose(a.q, b.q, atol=1e-7)
+    np.testing.assert_allclose(a.momentum, b.momentum, atol=1e-5)
+    np.testing.assert_allclose(a.joint_velocities, b.joint_velocities, atol=1e-5)
+    np.testing.assert_allclose(a.corner_forces, b.corner_forces, atol=1e-3)
+
+
+def test_a_prepared_tick_with_a_shifted_schedule_redoes_stage_0_alone(mpcs, observation):
+    prep_time, split, none, full = two_ticks(
+        mpcs, observation, single_step(T, N, DT, start=5, length=15),
+        single_step(T + DT, N, DT, start=4, length=15))
+    assert prep_time > 0.0 and none == 0.0, "only the split MPC prepares"
+    assert split.extras["prepared"] and split.extras["redone_stages"] == 1
+    assert not full.extras["prepared"]
+    assert_same_plan(split, full)
+
+
+def test_a_schedule_changed_late_in_the_horizon_redoes_the_stages_it_changes(
+        mpcs, observation):
+    # A swing past the horizon's end whose z-velocity the scheduler changed at node 22:
+    # that stage's bound and the height reference of nodes 23 … 25, integrated from it.
+    shifted = single_step(T + DT, N, DT, start=4, length=30)
+    vz = shifted.swing_vz.copy()
+    vz[22, 0] *= 1.2
+    second = ContactSchedule(T + DT, DT, shifted.contact, vz, shifted.swing_progress)
+    _, split, _, full = two_ticks(mpcs, observation, single_step(T, N, DT, start=5, length=30),
+                                  second)
+    assert split.extras["prepared"] and split.extras["redone_stages"] == 4  # 0, 22, 23, 24
+    assert_same_plan(split, full)
+
+
+def test_a_tick_at_another_time_or_changing_many_stages_is_solved_in_full(
+        mpcs, observation):
+    first = single_step(T, N, DT, start=5, length=15)
+    _, late, _, full = two_ticks(mpcs, observation, first,
+                                 single_step(T + 2 * DT, N, DT, start=3, length=15),
+                                 t_second=T + 2 * DT)
+    assert not late.extras["prepared"]
+    assert_same_plan(late, full)
+    # The swing moved by 5 nodes against the prepared one (an early touchdown, say).
+    _, moved, _, full = two_ticks(mpcs, observation, first,
+                                  single_step(T + DT, N, DT, start=9, length=15))
+    assert not moved.extras["prepared"]
+    assert_same_plan(moved, full)
+
+
+def test_a_fresh_estimate_enters_through_stage_0_and_node_0_feedback(mpcs, observation):
+    """The split tick answers the new estimate at node 0 (the same as the full tick's
+    there); later nodes differ from the full tick's by its one-tick-old references only."""
+    first = single_step(T, N, DT, start=5, length=15)
+    second = single_step(T + DT, N, DT, start=4, length=15)
+    split_mpc = mpcs[0]
+    moved = Observation(observation.q.copy(), observation.v.copy())
+    moved.v[0] += 0.05
+    results = []
+    for mpc in mpcs:
+        mpc.reset()
+        mpc.step(observation, T, first, COMMAND)
+        mpc.prepare(T + DT)
+        results.append(mpc.step(moved, T + DT, second, COMMAND))
+    split, full = results
+    assert split.extras["prepared"] and split.ok and full.ok
+    measured = split_mpc.initial_state(moved)
+    np.testing.assert_allclose(split.momentum[0], measured[:6], atol=1e-9)
+    np.testing.assert_allclose(split.q[0], full.q[0], atol=1e-12)
+    # 0.05 m/s more: 0.27 kg m/s of forward momentum the prepared node 0 did not have.
+    assert abs(measured[0] - split_mpc.initial_state(observation)[0]) > 0.2
+    gap = np.abs(split.momentum[:, 0] - full.momentum[:, 0])
+    assert 1e-6 < gap.max() < 0.1, gap.max()
