@@ -297,7 +297,8 @@ class CentroidalMPC:
         time (s)."""
         self._prep = None
         cfg = self.config
-        if (not cfg.real_time_iteration or self._X is None or self._last_inputs is None
+        if (not cfg.real_time_iteration or self._X is None or self._U is None
+                or self._t_plan is None or self._last_inputs is None
                 or not all(isinstance(qp, EliminatedQp) for qp in self._qps())):
             return 0.0
         start = time.perf_counter()

@@ -290,7 +290,8 @@ class EliminatedQp:
     def prepare(self, blocks, lu, uu, lg, ug, stages) -> StageReduction:
         """The reduction of the stages ``stages`` (N+1,) marks, from blocks and bounds as
         :meth:`solve_stages` takes them: the part of a later solve that does not change."""
-        return self.reduce(blocks, *(self._finite(a) for a in (lu, uu, lg, ug)), stages)
+        finite = self._finite
+        return self.reduce(blocks, finite(lu), finite(uu), finite(lg), finite(ug), stages)
 
     def solve_stages(self, blocks, lx, ux, lu, uu, lg, ug,
                      prepared: StageReduction | None = None) -> QpSolution:
@@ -298,7 +299,7 @@ class EliminatedQp:
 
         ``lx``/``ux`` (N+1, ndx) bound δx (row 0 must be zero: the pinned estimate),
         ``lu``/``uu`` (N, nu) bound δu, ``lg``/``ug`` (N, ng) the path rows.
-        ``prepared``: a :meth:`prepare` d reduction whose stages are the same in
+        ``prepared``: a reduction from :meth:`prepare` whose stages are the same in
         ``blocks`` and the bounds; the other stages are reduced now.
 
         With ``lazy_input_rows`` the bounds of eliminated inputs (joint velocity limits) are

@@ -65,7 +65,7 @@ class Preparation:
     reductions: dict
     reference_state: ReferenceState | None
     command: np.ndarray
-    measurement: tuple
+    measurement: tuple[np.ndarray, np.ndarray, float, tuple]
     time: float = 0.0
 
     def matches(self, t: float, sqp_iterations: int) -> bool:
