@@ -7,7 +7,10 @@ first ``/mpc/diagnostics``) and reads the bag (``run_figures.py``):
 * ``nodes``: every node started by hand as the README shows (``install/`` executables,
   shipped YAMLs, ``use_sim_time`` for all but the simulator): what a user gets;
 * ``nodes_before``: the same with the previous defaults that cost the CPU — sensors at
-  500 Hz and rclpy's SingleThreadedExecutor — for a before/after in one run;
+  500 Hz, rclpy's SingleThreadedExecutor, the MPC's tick without its real-time iteration
+  split — for a before/after in one run;
+* ``nodes_full_tick``: ``nodes`` with the MPC solving each tick whole after its estimate
+  (``real_time_iteration:=false``);
 * ``wall``, ``bounded``, ``one_period``, ``lockstep``: through ``bringup`` with
   ``--max-controller-lag -1 / 0 / 0.02`` or ``--lockstep``.
 
@@ -51,8 +54,14 @@ CONFIG = WORKSPACE / "config"
 BRINGUP_MODES = {"wall": ["--max-controller-lag", "-1"],
                  "bounded": ["--max-controller-lag", "0"],
                  "one_period": ["--max-controller-lag", "0.02"], "lockstep": ["--lockstep"]}
-NODE_MODES = {"nodes": ({}, []), "nodes_before": ({"NAO_ROS_EXECUTOR": "single"},
-                                                  ["-p", "publish_rate:=500.0"])}
+FULL_TICK = ["-p", "real_time_iteration:=false"]
+#: (environment, extra arguments per node) of each node-by-node mode
+NODE_MODES: dict[str, tuple[dict, dict]] = {
+    "nodes": ({}, {}),
+    "nodes_before": ({"NAO_ROS_EXECUTOR": "single"},
+                     {"mujoco_sim": ["-p", "publish_rate:=500.0"], "centroidal_mpc": FULL_TICK}),
+    "nodes_full_tick": ({}, {"centroidal_mpc": FULL_TICK}),
+}
 TICKS_PER_SECOND = os.sysconf("SC_CLK_TCK")
 
 
@@ -60,7 +69,7 @@ def _exe(package: str, name: str) -> str:
     return str(INSTALL / package / "lib" / package / name)
 
 
-def readme_commands(bag: pathlib.Path, sim_extra: list[str]) -> dict[str, list[str]]:
+def readme_commands(bag: pathlib.Path, extra: dict[str, list[str]]) -> dict[str, list[str]]:
     """The README's node-by-node lines (recorder first, as a user records a run)."""
     out = {"recorder": [_exe("nao_recording", "recorder"), "--ros-args", "--params-file",
                         str(CONFIG / "recorder.yaml"), "-p", "use_sim_time:=true",
@@ -68,8 +77,8 @@ def readme_commands(bag: pathlib.Path, sim_extra: list[str]) -> dict[str, list[s
     for package, name in STACK:
         args = ["--ros-args", "--params-file", str(CONFIG / f"{name}.yaml"),
                 "--params-file", str(CONFIG / TIMING_CONFIG)]
-        args += sim_extra if name == "mujoco_sim" else ["-p", "use_sim_time:=true"]
-        out[name] = [_exe(package, name), *args]
+        args += [] if name == "mujoco_sim" else ["-p", "use_sim_time:=true"]
+        out[name] = [_exe(package, name), *args, *extra.get(name, [])]
     return out
 
 
@@ -161,8 +170,8 @@ def run(mode: str, scenario, bag: pathlib.Path, domain: int, timeout: float) -> 
     procs: dict[str, subprocess.Popen] = {}
     log = open(bag.parent / f"{mode}.log", "w")  # noqa: SIM115 (closed below)
     if mode in NODE_MODES:
-        extra_env, sim_extra = NODE_MODES[mode]
-        for name, cmd in readme_commands(bag, sim_extra).items():
+        extra_env, extra = NODE_MODES[mode]
+        for name, cmd in readme_commands(bag, extra).items():
             procs[name] = subprocess.Popen(cmd, env={**env, **extra_env}, stdout=log,
                                            stderr=subprocess.STDOUT)
             if name == "recorder":

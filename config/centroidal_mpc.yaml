@@ -101,6 +101,8 @@ centroidal_mpc:
     qp_solver: eliminated
     # HPIPM preset, fastest to most robust: speed_abs, speed, balance, robust
     qp_mode: balance
+    # prepare each tick after the previous plan is sent (linearise and eliminate stages 1 … N-1 at the shifted plan; references from the previous estimate and command), so that only the stages the new estimate and schedule change and HPIPM are left when the estimate arrives (docs/mpc.md)
+    real_time_iteration: false
     # the heading reference is kept within this of the estimate [rad]
     yaw_reference_slack: 0.2
     # time constant of the CoM reference's move to the sole corners' centre when standing on both soles [s]

@@ -5,6 +5,7 @@ import pytest
 from schedules import single_step
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.loop.latency_compensation import velocity_of_momentum
 from nao_locomotion.model import load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
 
@@ -29,15 +30,26 @@ def observation(mpcs):
     return Observation(q, v)
 
 
+def predicted(mpc, result, node):
+    """The estimate a plan predicts at ``node``: its q and momentum (joint speeds its own)."""
+    q = result.q[node]
+    v = velocity_of_momentum(mpc.model, mpc.model.createData(), q, result.momentum[node],
+                             result.joint_velocities[node])
+    return mpc.full_observation(q, v)
+
+
 def two_ticks(mpcs, observation, first, second, t_second=T + DT, prepare_at=T + DT):
     """Both MPCs solve ``first`` at T, the split one prepares ``prepare_at``, both solve
-    ``second`` from the same estimate: its references are those the split tick lags."""
-    out = []
+    ``second`` from the estimate the first plan predicts at T + DT: the state the split
+    tick's references were made from, ahead."""
+    out, estimate = [], None
     for mpc in mpcs:
         mpc.reset()
-        assert mpc.step(observation, T, first, COMMAND).ok
+        plan = mpc.step(observation, T, first, COMMAND)
+        assert plan.ok
+        estimate = estimate or predicted(mpc, plan, 1)
         out.append(mpc.prepare(prepare_at))
-        out.append(mpc.step(observation, t_second, second, COMMAND))
+        out.append(mpc.step(estimate, t_second, second, COMMAND))
     return out
 
 
@@ -90,7 +102,8 @@ def test_a_tick_at_another_time_or_changing_many_stages_is_solved_in_full(
 
 def test_a_fresh_estimate_enters_through_stage_0_and_node_0_feedback(mpcs, observation):
     """The split tick answers the new estimate at node 0 (the same as the full tick's
-    there); later nodes differ from the full tick's by its one-tick-old references only."""
+    there); later nodes differ from the full tick's by its references only, made from
+    the state the last plan predicted."""
     first = single_step(T, N, DT, start=5, length=15)
     second = single_step(T + DT, N, DT, start=4, length=15)
     split_mpc = mpcs[0]

@@ -305,10 +305,12 @@ class CentroidalMPC:
         try:
             schedule = align_schedule(self._schedule, t, cfg.horizon_dt, cfg.horizon_nodes)
             state = copy_reference_state(self.references.state)
-            command, measurement = self._last_inputs
+            X, U = shifted_plan(self._X, self._U, t - self._t_plan, cfg.horizon_dt, None)
+            # The state the plan predicts at t, as the references' estimate: the last one
+            # would put a CoM reference held within its slack one tick behind.
+            command, measurement = self._last_inputs[0], self._measurement(X[0])
             params = self.references.update(t, schedule, command, *measurement)
             self.references.state = copy_reference_state(state)
-            X, U = shifted_plan(self._X, self._U, t - self._t_plan, cfg.horizon_dt, None)
             blocks, _ = self.linearization.horizon(X, U, params)
             lg, ug, _, _, lu, uu = self.bounds.for_step(self.bounds.of_schedule(schedule), X, U)
             stages = np.r_[False, np.ones(cfg.horizon_nodes - 1, bool), False]
