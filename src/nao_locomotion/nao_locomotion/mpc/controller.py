@@ -10,6 +10,10 @@ Each ``step(observation, t, schedule, command)``:
    function), solves one structured Gauss-Newton QP with HPIPM and takes the full step
    (``sqp_iterations`` > 1 repeats 4 for a converged solution).
 
+With ``real_time_iteration`` the caller calls :meth:`CentroidalMPC.prepare` once a plan
+is sent: 2–4 then run for the next tick before its estimate arrives, and the tick itself
+redoes only what the estimate and the schedule change (:mod:`~nao_locomotion.mpc.preparation`).
+
 Failures (bad input, QP failure, non-finite plan) return ``ok=False`` with the previous plan
 shifted and a cause (:mod:`~nao_locomotion.mpc.failure`); nothing raises out of ``step``.
 With ``soft_constraints`` the rows a measured state can violate carry exact L1 slacks
@@ -17,15 +21,14 @@ With ``soft_constraints`` the rows a measured state can violate carry exact L1 s
 into their limits, so the QP is feasible from any finite state; the result reports the
 slacks. The parts: :mod:`~nao_locomotion.mpc.warm_start`
 (2), :mod:`~nao_locomotion.mpc.references` and :mod:`~nao_locomotion.mpc.stage_bounds` (3),
-:mod:`~nao_locomotion.mpc.eliminated_qp` (4), :mod:`~nao_locomotion.mpc.plan_assembly` (the
-result and the fallbacks).
+:mod:`~nao_locomotion.mpc.linearization` and :mod:`~nao_locomotion.mpc.eliminated_qp` (4,
+the QPs from :mod:`~nao_locomotion.mpc.qp_setup`), :mod:`~nao_locomotion.mpc.plan_assembly`
+(the result and the fallbacks).
 """
 
 from __future__ import annotations
 
-import subprocess
 import time
-from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -42,18 +45,14 @@ from nao_locomotion.mpc.linearization import Linearization
 from nao_locomotion.mpc.ocp import CORNERS, CentroidalOcp, yaw_of
 from nao_locomotion.mpc.plan_assembly import PlanAssembler
 from nao_locomotion.mpc.preparation import Preparation, copy_reference_state
+from nao_locomotion.mpc.qp_setup import build_qps
 from nao_locomotion.mpc.references import ReferenceGenerator
 from nao_locomotion.mpc.result import MpcResult, Observation
-from nao_locomotion.mpc.soft_constraints import SlackPenalties
 from nao_locomotion.mpc.stage_bounds import StageBounds
 from nao_locomotion.mpc.standing_pose import balanced_standing_configuration
-from nao_locomotion.mpc.structured_qp import StructuredQp
 from nao_locomotion.mpc.warm_start import shifted_plan, standing_guess
 
 __all__ = ["CentroidalMPC", "MpcResult", "Observation"]
-
-DIAGNOSTIC_MU0 = 1e3  #: barrier start of the slacked QP that classifies the hard QP's failures
-
 
 class CentroidalMPC:
     """Centroidal MPC of NAO (see the package docs for the OCP).
@@ -85,7 +84,9 @@ class CentroidalMPC:
         N = cfg.horizon_nodes
         self.linearization = Linearization(ocp, N, compile)
         self._add = BufferedFunction(ocp.f_add.map(N + 1))
-        self.qp = self._qp_solver(N)
+        qps = build_qps(cfg, ocp, N)
+        self.qp, self.qp_note, self.penalties = qps.qp, qps.note, qps.penalties
+        self._hard_qp, self._diagnostic_qp = qps.hard, qps.diagnostic
         self.bounds = StageBounds(ocp, N, cfg.bound_inf)
         self.assembler = PlanAssembler(ocp, cfg, names, self.bounds, compile)
         self.references = self._reference_generator(q_nominal)
@@ -93,42 +94,6 @@ class CentroidalMPC:
         self.reset()
 
     # ---- construction helpers --------------------------------------------------------
-    def _qp_solver(self, N):
-        """The configured QP; the full one if HPIPM's C API cannot be set up (no gcc, …)."""
-        cfg, ocp = self.config, self.ocp
-        self.qp_note = cfg.qp_solver
-        self.penalties = SlackPenalties(cfg.slack_stance_velocity, cfg.slack_swing_velocity,
-                                        cfg.slack_joint_velocity, cfg.slack_joint_position,
-                                        stages=cfg.slack_stages)
-        self._diagnostic_qp: EliminatedQp | None = None  # hard QP failures, with slacks
-        self._hard_qp: EliminatedQp | None = None  # elastic: the seed's QP first
-        accept = cfg.qp_accept_tol or None
-
-        def eliminated(mu0, **kw) -> EliminatedQp:
-            qp = EliminatedQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
-                              tol=cfg.qp_tol, inf=cfg.bound_inf, mode=cfg.qp_mode, mu0=mu0,
-                              **kw)
-            qp.input_scale[ocp.nj:] = cfg.qp_force_scale
-            return qp
-
-        if cfg.qp_solver == "eliminated":
-            try:
-                if not cfg.soft_constraints:
-                    self._diagnostic_qp = eliminated(  # slacks at every stage
-                        DIAGNOSTIC_MU0, penalties=replace(self.penalties, stages=N + 1))
-                    return eliminated(None, accept_tol=accept)  # the seed's QP
-                qp = eliminated(cfg.qp_mu0 or None, penalties=self.penalties,
-                                accept_tol=accept)
-                qp.soft_inputs[:ocp.nj] = True
-                if cfg.elastic:
-                    self._hard_qp = eliminated(None, accept_tol=accept)
-                return qp
-            except (OSError, subprocess.CalledProcessError) as exc:
-                self.qp_note = f"structured (eliminated unavailable: {exc})"
-        # The full QP keeps CasADi's preset barrier start, and has no slacks.
-        return StructuredQp(N, ocp.ndx, ocp.nu, ocp.ng, max_iter=cfg.qp_max_iter,
-                            tol=cfg.qp_tol, inf=cfg.bound_inf, mode=cfg.qp_mode)
-
     def compiled_functions(self) -> tuple[ca.Function, ...]:
         """The per-stage functions compiled to C (for ``build_cache``)."""
         return (self.ocp.f_linearize, *self.assembler.sources)
@@ -163,17 +128,17 @@ class CentroidalMPC:
         self._last = None
         self._contact = None
         self._prep: Preparation | None = None
-        self._last_inputs = None  # (command, measurement) of the last plan's references
+        self._last_command: np.ndarray | None = None  # of the last plan
         self.references.reset()
 
     def snapshot(self):
         """The controller's memory (plan, warm start, references), for :meth:`restore`."""
         return (self._X, self._U, self._t_plan, self._last,
-                copy_reference_state(self.references.state), self._prep, self._last_inputs)
+                copy_reference_state(self.references.state), self._prep, self._last_command)
 
     def restore(self, snapshot):
         """Return to a :meth:`snapshot` (e.g. to solve one tick twice)."""
-        self._X, self._U, self._t_plan, self._last, ref, self._prep, self._last_inputs = snapshot
+        self._X, self._U, self._t_plan, self._last, ref, self._prep, self._last_command = snapshot
         self.references.state = copy_reference_state(ref)
 
     def standing_configuration(self, full: bool = True) -> np.ndarray:
@@ -298,7 +263,7 @@ class CentroidalMPC:
         self._prep = None
         cfg = self.config
         if (not cfg.real_time_iteration or self._X is None or self._U is None
-                or self._t_plan is None or self._last_inputs is None
+                or self._t_plan is None or self._last_command is None
                 or not all(isinstance(qp, EliminatedQp) for qp in self._qps())):
             return 0.0
         start = time.perf_counter()
@@ -308,7 +273,7 @@ class CentroidalMPC:
             X, U = shifted_plan(self._X, self._U, t - self._t_plan, cfg.horizon_dt, None)
             # The state the plan predicts at t, as the references' estimate: the last one
             # would put a CoM reference held within its slack one tick behind.
-            command, measurement = self._last_inputs[0], self._measurement(X[0])
+            command, measurement = self._last_command, self._measurement(X[0])
             params = self.references.update(t, schedule, command, *measurement)
             self.references.state = copy_reference_state(state)
             blocks, _ = self.linearization.horizon(X, U, params)
@@ -396,7 +361,7 @@ class CentroidalMPC:
                                  "non_finite_plan")
         self._X, self._U, self._t_plan = X, U, t
         self._schedule, self._params = schedule, params
-        self._last_inputs = (command, measurement)
+        self._last_command = command
         footholds = getattr(self.references, "footholds", np.full((2, 3), np.nan)).copy()
         result = self.assembler.result(t, X, U, params, stage_bounds, iterations, start,
                                        footholds)
