@@ -19,6 +19,8 @@ centroidal_mpc:
     fall_tilt: 0.8
     # plan from the state the plans already sent lead to over the measured latency (upper quartile of the clock time from the estimate's stamp to the plan's publication, at most 40 ms), the plan starting there; on for the wall clock, off in lockstep (bringup and the launch file turn it off), where there is none
     compensate_latency: true
+    # prepare each tick once the previous plan is sent (the shifted plan linearised and stages 1 … N-1 eliminated, references from the state that plan predicts), so that only the stages the estimate and the schedule change and HPIPM are left when the estimate arrives (docs/mpc.md); on for the wall clock, off in lockstep (bringup turns it off), where the tick takes no time
+    real_time_iteration: true
     # joints the MPC moves; the others hold their nominal angle [URDF joint names]
     joints: ['LHipYawPitch', 'LHipRoll', 'LHipPitch', 'LKneePitch', 'LAnklePitch', 'LAnkleRoll', 'RHipYawPitch', 'RHipRoll', 'RHipPitch', 'RKneePitch', 'RAnklePitch', 'RAnkleRoll']
     # friction coefficient μ of the sole-floor contact [dimensionless]
@@ -101,8 +103,6 @@ centroidal_mpc:
     qp_solver: eliminated
     # HPIPM preset, fastest to most robust: speed_abs, speed, balance, robust
     qp_mode: balance
-    # prepare each tick after the previous plan is sent (linearise and eliminate stages 1 … N-1 at the shifted plan; references from the previous estimate and command), so that only the stages the new estimate and schedule change and HPIPM are left when the estimate arrives (docs/mpc.md)
-    real_time_iteration: false
     # the heading reference is kept within this of the estimate [rad]
     yaw_reference_slack: 0.2
     # time constant of the CoM reference's move to the sole corners' centre when standing on both soles [s]

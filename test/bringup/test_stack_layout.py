@@ -72,8 +72,10 @@ def test_pacings_differ_where_they_should():
     assert wall["centroidal_mpc"] == wall["state_estimator"] == {"use_sim_time": True}
     assert lockstep["mujoco_sim"] == {"pacing": "lockstep"}
     assert lockstep["centroidal_mpc"]["compensate_latency"] is False
+    assert lockstep["centroidal_mpc"]["real_time_iteration"] is False
     assert lockstep["state_estimator"]["sensor_queue_depth"] == 500
     assert by_name["bounded0.0"]["centroidal_mpc"]["compensate_latency"] is False
+    assert by_name["bounded0.0"]["centroidal_mpc"]["real_time_iteration"] is False
     assert "compensate_latency" not in by_name["bounded0.02"]["centroidal_mpc"]
 
 

@@ -163,6 +163,21 @@ def test_solver_failure_on_a_non_finite_state_shifts_the_previous_plan(tick, mpc
     assert tick.step(_inputs(mpc, T + 0.04), T + 0.04).result.ok
 
 
+@pytest.mark.parametrize("split", [True, False])
+def test_the_next_tick_is_prepared_after_a_plan_when_the_tick_splits(mpc, split):
+    tick = MpcTick(mpc, MpcTickParams(real_time_iteration=split))
+    assert tick.prepare_next() == 0.0, "nothing to prepare before a plan"
+    assert tick.step(_inputs(mpc), T).result.ok
+    assert (tick.prepare_next() > 0.0) is split
+    out = tick.step(_inputs(mpc, T + 0.02), T + 0.02)
+    assert out.result.ok and out.result.extras["prepared"] is split
+    # A tick without a command forgets the plan: nothing prepared from it.
+    tick.prepare_next()
+    assert tick.step(_inputs(mpc, T + 0.04, joint_stamp=T - 1.0), T + 0.04).result is None
+    assert tick.prepare_next() == 0.0
+    assert not tick.step(_inputs(mpc, T + 0.06), T + 0.06).result.extras["prepared"]
+
+
 def test_late_plans_are_counted_and_the_measured_latency_is_compensated(mpc):
     tick = MpcTick(mpc, MpcTickParams(compensate_latency=True))
     assert tick.step(_inputs(mpc), T).result.t0 == T, "nothing measured yet"

@@ -109,10 +109,12 @@ def node_overrides(name: str, pacing: Pacing, imu_yaw: bool = True) -> dict[str,
         return out
     out = {"use_sim_time": True}
     # The YAMLs are those of the wall clock. Without a latency (lockstep, or real time
-    # bounded to zero lag) the MPC must not predict; wherever the simulator may wait, it
-    # sends a backlog in a burst that the estimator must not drop.
+    # bounded to zero lag) the MPC must not predict, nor prepare ticks ahead; wherever
+    # the simulator may wait, it sends a backlog in a burst that the estimator must not
+    # drop.
     if name == "centroidal_mpc" and (pacing.lockstep or pacing.max_controller_lag == 0.0):
         out["compensate_latency"] = False
+        out["real_time_iteration"] = False
     if name == "state_estimator" and (pacing.lockstep or pacing.max_controller_lag >= 0.0):
         out["sensor_queue_depth"] = BURST_SENSOR_QUEUE
     if name == "state_estimator" and not imu_yaw:

@@ -65,6 +65,12 @@ class MpcTickParams:
         "latency (upper quartile of the clock time from the estimate's stamp to the plan's "
         "publication, at most 40 ms), the plan starting there; on for the wall clock, off in "
         "lockstep (bringup and the launch file turn it off), where there is none")
+    real_time_iteration: bool = param(
+        True, "", "prepare each tick once the previous plan is sent (the shifted plan "
+        "linearised and stages 1 … N-1 eliminated, references from the state that plan "
+        "predicts), so that only the stages the estimate and the schedule change and HPIPM "
+        "are left when the estimate arrives (docs/mpc.md); on for the wall clock, off in "
+        "lockstep (bringup turns it off), where the tick takes no time")
 
 
 #: Start-state predictions of ``compensate_latency``: the committed plans (the nodes'),
@@ -184,7 +190,9 @@ class MpcTick:
         """Prepare the MPC's next tick (``CentroidalMPC.prepare``), one period after the
         last plan; call it once that plan is sent. Returns the wall time it took (s)."""
         t, self._next_plan = self._next_plan, None
-        return 0.0 if t is None else self.mpc.prepare(t)
+        if t is None or not self.params.real_time_iteration:
+            return 0.0
+        return self.mpc.prepare(t)
 
     def record_latency(self, latency: float) -> bool:
         """Report a plan's latency (s, clock in use: its state's stamp to its sending);

@@ -74,8 +74,11 @@ class LoopParams:
     #: stamp t_k + latency), "none" (solve from the measured state, stamp t_k),
     #: "constant_velocity" (q + v latency, stamp t_k + latency)
     latency_compensation: str = "committed_plan"
-    #: the MPC tick's parameters (``control_period`` and ``compensate_latency`` come from
-    #: the fields above)
+    #: the MPC prepares each tick after the last (the node's ``real_time_iteration``);
+    #: off in lockstep, where a tick takes no sim time
+    real_time_iteration: bool = False
+    #: the MPC tick's parameters (``control_period``, ``compensate_latency`` and
+    #: ``real_time_iteration`` come from the fields above)
     tick: MpcTickParams = field(default_factory=MpcTickParams)
     sim: SimParams = field(default_factory=SimParams)
     mpc: MpcConfig = field(default_factory=MpcConfig)
@@ -148,7 +151,8 @@ class StackLoop:
         compensate = p.latency_compensation != "none"
         self.mpc_tick = MpcTick(
             self.mpc, replace(p.tick, control_period=p.control_period,
-                              compensate_latency=compensate),
+                              compensate_latency=compensate,
+                              real_time_iteration=p.real_time_iteration),
             p.latency_compensation if compensate else "committed_plan")
         self._samples_per_tick = round(p.control_period / p.sensor_period)
         self._soles = [self.sim.mj.site_id[s] for s in SOLE_FRAMES]

@@ -127,12 +127,6 @@ class MpcConfig:
                            "CasADi's HPIPM", choices=("structured", "eliminated"))
     qp_mode: str = param("balance", "", "HPIPM preset, fastest to most robust: speed_abs, speed, "
                          "balance, robust", choices=("speed_abs", "speed", "balance", "robust"))
-    real_time_iteration: bool = param(False, "", "prepare each tick after the previous plan is "
-                                      "sent (linearise and eliminate stages 1 … N-1 at the "
-                                      "shifted plan; references from the previous estimate and "
-                                      "command), so that only the stages the new estimate and "
-                                      "schedule change and HPIPM are left when the estimate "
-                                      "arrives (docs/mpc.md)")
     yaw_reference_slack: float = param(0.2, "rad", "the heading reference is kept within this of "
                                        "the estimate", 0.0, 3.2)
     com_relax_time: float = param(0.3, "s", "time constant of the CoM reference's move to the "

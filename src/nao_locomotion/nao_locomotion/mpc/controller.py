@@ -10,9 +10,10 @@ Each ``step(observation, t, schedule, command)``:
    function), solves one structured Gauss-Newton QP with HPIPM and takes the full step
    (``sqp_iterations`` > 1 repeats 4 for a converged solution).
 
-With ``real_time_iteration`` the caller calls :meth:`CentroidalMPC.prepare` once a plan
-is sent: 2–4 then run for the next tick before its estimate arrives, and the tick itself
-redoes only what the estimate and the schedule change (:mod:`~nao_locomotion.mpc.preparation`).
+A caller that calls :meth:`CentroidalMPC.prepare` once a plan is sent (the tick's
+``real_time_iteration``) splits each tick: 2–4 run for the next tick before its estimate
+arrives, and the tick itself redoes only what the estimate and the schedule change
+(:mod:`~nao_locomotion.mpc.preparation`).
 
 Failures (bad input, QP failure, non-finite plan) return ``ok=False`` with the previous plan
 shifted and a cause (:mod:`~nao_locomotion.mpc.failure`); nothing raises out of ``step``.
@@ -258,11 +259,11 @@ class CentroidalMPC:
     def prepare(self, t: float) -> float:
         """Preparation phase of the tick at ``t`` (s) from the last plan (see
         :mod:`~nao_locomotion.mpc.preparation`): call it once the plan is sent. Does
-        nothing unless ``real_time_iteration`` is on and a plan exists. Returns its wall
-        time (s)."""
+        nothing before a plan, or with the full QP (``qp_solver: structured``). Returns
+        its wall time (s)."""
         self._prep = None
         cfg = self.config
-        if (not cfg.real_time_iteration or self._X is None or self._U is None
+        if (self._X is None or self._U is None
                 or self._t_plan is None or self._last_command is None
                 or not all(isinstance(qp, EliminatedQp) for qp in self._qps())):
             return 0.0
