@@ -262,54 +262,68 @@ class CentroidalMPC:
         nothing before a plan, or with the full QP (``qp_solver: structured``). Returns
         its wall time (s)."""
         self._prep = None
-        cfg = self.config
+        cfg, refs = self.config, self.references
         if (self._X is None or self._U is None
                 or self._t_plan is None or self._last_command is None
                 or not all(isinstance(qp, EliminatedQp) for qp in self._qps())):
             return 0.0
         start = time.perf_counter()
+        before = copy_reference_state(refs.state)
         try:
             schedule = align_schedule(self._schedule, t, cfg.horizon_dt, cfg.horizon_nodes)
-            state = copy_reference_state(self.references.state)
             X, U = shifted_plan(self._X, self._U, t - self._t_plan, cfg.horizon_dt, None)
             # The state the plan predicts at t, as the references' estimate: the last one
             # would put a CoM reference held within its slack one tick behind.
             command, measurement = self._last_command, self._measurement(X[0])
-            params = self.references.update(t, schedule, command, *measurement)
-            self.references.state = copy_reference_state(state)
+            params = refs.stage_references(t, schedule, command, *measurement)
+            after, footholds = copy_reference_state(refs.state), refs.footholds.copy()
             blocks, _ = self.linearization.horizon(X, U, params)
-            lg, ug, _, _, lu, uu = self.bounds.for_step(self.bounds.of_schedule(schedule), X, U)
+            stage_bounds = self.bounds.of_schedule(schedule)
+            lg, ug, _, _, lu, uu = self.bounds.for_step(stage_bounds, X, U)
             stages = np.r_[False, np.ones(cfg.horizon_nodes - 1, bool), False]
             reductions = {id(qp): qp.prepare(blocks, lu, uu, lg, ug, stages)
                           for qp in self._qps()}
         except (RuntimeError, ValueError, np.linalg.LinAlgError):
             return time.perf_counter() - start  # the tick is then solved in full
-        self._prep = Preparation(t, X, U, params, blocks, reductions, state, command,
-                                 measurement)
+        finally:
+            refs.state = copy_reference_state(before)
+        self._prep = Preparation(t, X, U, schedule, params, stage_bounds, blocks, reductions,
+                                 (before, after), footholds, command, measurement)
         self._prep.time = time.perf_counter() - start
         return self._prep.time
 
     def _prepared_tick(self, x0, t, schedule, measurement, sqp_iterations):
-        """(params, X, U, blocks, prepared reductions, preparation time) of a tick that
-        uses the preparation, or None (then it is solved in full). Its references are
-        those of the prepared time, which is t to within ``TIME_TOL``."""
+        """(params, X, U, stage bounds, blocks, prepared reductions, preparation time) of
+        a tick that uses the preparation, or None (then it is solved in full). Its
+        references are those of the prepared time, which is t to within ``TIME_TOL``."""
         prep, self._prep = self._prep, None
         if prep is None or not prep.matches(t, sqp_iterations):
             return None
-        state = copy_reference_state(self.references.state)
-        self.references.state = copy_reference_state(prep.reference_state)
-        params = self.references.update(prep.t, schedule, prep.command, *prep.measurement,
-                                        node0_soles=(measurement[3][0], measurement[3][2]))
-        redo, terminal = prep.changed_stages(params)
-        if not prep.worthwhile(redo):
-            self.references.state = state
-            return None
+        refs = self.references
+        stage_bounds = prep.stage_bounds
+        if prep.expected(schedule):
+            params = prep.params.copy()
+            redo, terminal = np.zeros(len(params), bool), False
+            redo[0] = True
+            refs.state, refs.footholds = copy_reference_state(prep.reference_states[1]), \
+                prep.footholds.copy()
+        else:
+            state = copy_reference_state(refs.state)
+            refs.state = copy_reference_state(prep.reference_states[0])
+            params = refs.stage_references(prep.t, schedule, prep.command, *prep.measurement)
+            redo, terminal = prep.changed_stages(params)
+            if not prep.worthwhile(redo):
+                refs.state = state
+                return None
+            stage_bounds = self.bounds.of_schedule(schedule)
+        soles = measurement[3]
+        refs.node0_feedback(params[0], soles[0], soles[2])
         X = prep.X.copy()
         X[0] = x0
         self.linearization.stages(prep.blocks, X, prep.U, params, redo, terminal)
         parts = {key: part.without(redo) for key, part in prep.reductions.items()}
         self._redone = int(redo.sum())
-        return params, X, prep.U, prep.blocks, parts, prep.time
+        return params, X, prep.U, stage_bounds, prep.blocks, parts, prep.time
 
     def _solve(self, x0, t, schedule, command, sqp_iterations, start):
         projection = 0.0
@@ -321,11 +335,11 @@ class CentroidalMPC:
         parts: dict = {}
         prepare_time = 0.0
         if prepared is not None:
-            params, X, U, blocks, parts, prepare_time = prepared
+            params, X, U, stage_bounds, blocks, parts, prepare_time = prepared
         else:
             params = self.references.update(t, schedule, command, *measurement)
             X, U = self._warm_start(x0, t, params)
-        stage_bounds = self.bounds.of_schedule(schedule)
+            stage_bounds = self.bounds.of_schedule(schedule)
         self._contact = schedule.contact
         for qp in (self.qp, self._diagnostic_qp):
             if isinstance(qp, EliminatedQp):

@@ -8,18 +8,21 @@ parameters. So once a plan is sent, :meth:`CentroidalMPC.prepare
 later:
 
 1. the plan shifted to that tick (node 0 its own prediction);
-2. stage parameters from the schedule aligned to that tick (its last node repeated) and
-   the latest estimate and command: the references lag one tick;
+2. stage parameters from the schedule aligned to that tick (its last node repeated), the
+   last command and the state the plan predicts there, as the estimate: the references
+   do not see the estimate of that tick (its node 0 does);
 3. the linearisation of the whole horizon and the elimination of stages 1 … N-1
    (:class:`~nao_locomotion.mpc.stage_reduction.StageReduction`).
 
-When the tick's estimate and schedule arrive, the feedback phase recomputes the stage
-parameters from the real schedule (the same lagged estimate and command; node 0's height
-and tilt feedback from the new estimate) and redoes, stage by stage, what changed: stage 0
-always (the new estimate), and every stage whose parameters differ from the prepared ones
-(a phase change entering the horizon's end, a touchdown). HPIPM then solves. The result
-is the Gauss-Newton step the full tick would take with the previous tick's references.
-A tick at another time than prepared, or one that changes many stages, is solved in full.
+When the tick's estimate and schedule arrive, the feedback phase takes the prepared stage
+parameters if the schedule is the one expected, else recomputes them from the real one
+(the same predicted state and command), adds node 0's height and tilt feedback from the
+new estimate, and redoes, stage by stage, what changed: stage 0 always (the new
+estimate), and every stage whose parameters differ from the prepared ones (a phase change
+entering the horizon's end, a touchdown). HPIPM then solves. The result is the
+Gauss-Newton step the full tick would take from references made from the state the last
+plan predicted. A tick at another time than prepared, or one that changes many stages, is
+solved in full.
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc.references import ReferenceState
 
 #: A tick within this of the prepared time (s) is the prepared tick (stamps are in ns).
@@ -48,22 +52,29 @@ class Preparation:
     Attributes:
         t: the tick's time (s, node 0).
         X / U: the shifted plan (N+1, nx) / (N, nu), node 0 predicted.
-        params: (N+1, N_PARAM) stage parameters it was linearised with.
+        schedule: the schedule it expected (the last one aligned to ``t``).
+        params: (N+1, N_PARAM) stage parameters it was linearised with, but node 0's
+            height and tilt feedback (the estimate's, at the tick).
+        stage_bounds: the schedule's unshifted stage bounds.
         blocks: the linearisation's stage blocks (valid until the next full one).
         reductions: ``id(qp)`` -> the reduction of stages 1 … N-1 for each QP solved.
-        reference_state: the reference generator's memory before the preparation.
+        reference_states: the reference generator's memory before and after ``params``.
+        footholds: the footholds ``params`` place (2, 3).
         command / measurement: the command and ``(com, com velocity, yaw, soles)`` the
-            references were made from (the previous tick's).
+            references were made from (the last command, the state the plan predicts).
         time: wall time it took (s).
     """
 
     t: float
     X: np.ndarray
     U: np.ndarray
+    schedule: ContactSchedule
     params: np.ndarray
+    stage_bounds: tuple
     blocks: dict
     reductions: dict
-    reference_state: ReferenceState | None
+    reference_states: tuple[ReferenceState | None, ReferenceState | None]
+    footholds: np.ndarray
     command: np.ndarray
     measurement: tuple[np.ndarray, np.ndarray, float, tuple]
     time: float = 0.0
@@ -71,6 +82,16 @@ class Preparation:
     def matches(self, t: float, sqp_iterations: int) -> bool:
         """Whether a tick at ``t`` taking ``sqp_iterations`` can use this preparation."""
         return sqp_iterations <= 1 and abs(t - self.t) <= TIME_TOL
+
+    def expected(self, schedule: ContactSchedule) -> bool:
+        """Whether ``schedule`` gives the prepared stage parameters: the same flags at every
+        node and swing references at nodes 0 … N-1 (node N's enter only its terminal
+        cost, which does not read them)."""
+        a, b = schedule, self.schedule
+        return (np.array_equal(a.contact, b.contact)
+                and np.allclose(a.swing_vz[:-1], b.swing_vz[:-1], rtol=0.0, atol=PARAM_TOL)
+                and np.allclose(a.swing_progress[:-1], b.swing_progress[:-1], rtol=0.0,
+                                atol=PARAM_TOL))
 
     def changed_stages(self, params: np.ndarray) -> tuple[np.ndarray, bool]:
         """((N+1,) stages 0 … N-1 to linearise and eliminate again, whether the terminal

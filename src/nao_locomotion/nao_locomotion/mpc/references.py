@@ -119,7 +119,17 @@ class ReferenceGenerator:
 
     def update(self, t, schedule: ContactSchedule, command, com, com_velocity, yaw, soles,
                node0_soles=None):
-        """Stage parameters.
+        """Stage parameters: :meth:`stage_references`, then :meth:`node0_feedback` from
+        ``node0_soles`` (``(positions, normals)``, when node 0 is a newer state than
+        ``soles``; default: those)."""
+        p = self.stage_references(t, schedule, command, com, com_velocity, yaw, soles)
+        positions, normals = node0_soles or (soles[0], soles[2])
+        self.node0_feedback(p[0], positions, normals)
+        return p
+
+    def stage_references(self, t, schedule: ContactSchedule, command, com, com_velocity, yaw,
+                         soles):
+        """Stage parameters but node 0's height and tilt feedback; advances the memory.
 
         Args:
             t: time of node 0 (s). command: (vx, vy, wz) heading frame.
@@ -127,10 +137,8 @@ class ReferenceGenerator:
             yaw: estimated base heading (rad). soles: ``(positions, yaws, normals)`` of
                 the estimate's soles: (2, 3) origins (m), (2,) yaws (rad), (2, 3) unit
                 normals (world).
-            node0_soles: ``(positions, normals)`` of node 0's soles for its height and tilt
-                feedback, when node 0 is a newer state than ``soles`` (default: those).
         """
-        positions, sole_yaws, normals = soles
+        positions, sole_yaws, _ = soles
         vx, vy, wz = (float(c) for c in command)
         n1, dt = schedule.contact.shape[0], schedule.dt
         centre = np.mean([positions[f, :2] + _rot_z(sole_yaws[f]) @ self.corner_centre
@@ -178,13 +186,12 @@ class ReferenceGenerator:
                                               positions[foot], com_path, yaws, v_world,
                                               capture, standing[1 - foot])
             standing[foot] = (target, yaw_td)
-        node0_positions, node0_normals = node0_soles or (positions, normals)
-        self._node0_feedback(p[0], node0_positions[:, 2], node0_normals[:, :2])
         return p
 
-    def _node0_feedback(self, p0, heights, tilts):
-        """Node 0's height and tilt references within the correction limits of the
-        measured swing soles (``heights`` (2,) m, ``tilts`` (2, 2) normals' x/y)."""
+    def node0_feedback(self, p0, positions, normals):
+        """Node 0's height and tilt references (in ``p0``, in place) within the correction
+        limits of the measured swing soles: ``positions`` (2, 3) m, ``normals`` (2, 3)."""
+        heights, tilts = positions[:, 2], normals[:, :2]
         for foot in np.flatnonzero(p0[P_CONTACT] < 0.5):
             z = P_SWING_ZREF.start + foot
             if self.z_gain > 0:

@@ -51,6 +51,8 @@ class StageReduction:
 
     def without(self, drop: np.ndarray) -> StageReduction:
         """This part less the stages ``drop`` (N+1,) marks (batches keep their order)."""
+        if not np.any(self.stages & drop):
+            return self
         keep = self.stages & ~drop
         out = StageReduction.empty(len(keep) - 1, keep)
 
