@@ -159,6 +159,7 @@ def test_solver_failure_on_a_non_finite_state_shifts_the_previous_plan(tick, mpc
     np.testing.assert_allclose(out.result.q[:-1], good.q[1:])
     assert tick.stats == {"ticks": 2, "failures": 1, "overruns": tick.stats["overruns"],
                           "safe_stance": 0, "no_command": 0, "late_ticks": 0,
+                          "preparations_skipped": 0,
                           "failures_non_finite_data": 1}
     assert tick.step(_inputs(mpc, T + 0.04), T + 0.04).result.ok
 
@@ -176,6 +177,20 @@ def test_the_next_tick_is_prepared_after_a_plan_when_the_tick_splits(mpc, split)
     assert tick.step(_inputs(mpc, T + 0.04, joint_stamp=T - 1.0), T + 0.04).result is None
     assert tick.prepare_next() == 0.0
     assert not tick.step(_inputs(mpc, T + 0.06), T + 0.06).result.extras["prepared"]
+
+
+def test_a_preparation_that_would_end_after_the_next_estimate_is_skipped(mpc):
+    tick = MpcTick(mpc)
+    tick.step(_inputs(mpc), T)
+    took = tick.prepare_next(time_left=1.0)
+    assert took > 0.0
+    tick.step(_inputs(mpc, T + 0.02), T + 0.02)
+    # The running estimate starts at the first preparation's time.
+    assert tick.prepare_next(time_left=0.5 * took) == 0.0
+    assert tick.stats["preparations_skipped"] == 1
+    assert not tick.step(_inputs(mpc, T + 0.04), T + 0.04).result.extras["prepared"]
+    assert tick.prepare_next(time_left=1.0) > 0.0
+    assert tick.step(_inputs(mpc, T + 0.06), T + 0.06).result.extras["prepared"]
 
 
 def test_late_plans_are_counted_and_the_measured_latency_is_compensated(mpc):

@@ -8,6 +8,7 @@ from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.loop.latency_compensation import velocity_of_momentum
 from nao_locomotion.model import load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
+from nao_locomotion.mpc.preparation import PER_STAGE_LIMIT
 
 N, DT = 25, 0.02
 T = 3.0
@@ -84,18 +85,20 @@ def test_a_schedule_changed_late_in_the_horizon_redoes_the_stages_it_changes(
     assert_same_plan(split, full)
 
 
-def test_a_tick_at_another_time_or_changing_many_stages_is_solved_in_full(
-        mpcs, observation):
+def test_a_tick_at_another_time_is_solved_in_full(mpcs, observation):
     first = single_step(T, N, DT, start=5, length=15)
     _, late, _, full = two_ticks(mpcs, observation, first,
                                  single_step(T + 2 * DT, N, DT, start=3, length=15),
                                  t_second=T + 2 * DT)
     assert not late.extras["prepared"]
     assert_same_plan(late, full)
+
+
+def test_a_schedule_changing_most_stages_relinearises_the_horizon(mpcs, observation):
     # The swing moved by 5 nodes against the prepared one (an early touchdown, say).
-    _, moved, _, full = two_ticks(mpcs, observation, first,
+    _, moved, _, full = two_ticks(mpcs, observation, single_step(T, N, DT, start=5, length=15),
                                   single_step(T + DT, N, DT, start=9, length=15))
-    assert not moved.extras["prepared"]
+    assert moved.extras["prepared"] and moved.extras["redone_stages"] > PER_STAGE_LIMIT
     assert_same_plan(moved, full)
 
 

@@ -82,6 +82,8 @@ MAX_LAG = 0.04
 #: Steps of the compensated latency (s): held within them, consecutive plans start one
 #: period apart, as the MPC's preparation of the next tick assumes.
 LATENCY_RESOLUTION = 0.002
+#: Weight of the newest preparation in the running estimate of how long one takes.
+PREPARATION_SMOOTHING = 0.1
 #: Standing ticks solved before the first real one: a process's first solves are several
 #: times slower, and in real time a slow first tick leaves the robot on a stale plan.
 WARM_UP_TICKS = 5
@@ -129,8 +131,9 @@ class MpcTick:
         self.latency.reset()
         self.fallen = False
         self._next_plan: float | None = None
+        self._preparation_time = 0.0  # s (wall), running estimate
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0,
-                      "no_command": 0, "late_ticks": 0}
+                      "no_command": 0, "late_ticks": 0, "preparations_skipped": 0}
 
     def _warm_up(self, standing: np.ndarray) -> None:
         cfg = self.mpc.config
@@ -186,13 +189,23 @@ class MpcTick:
         return TickOutcome(t_plan, t, Level.OK if result.ok else Level.WARN, result.status,
                            result=result, notes=tuple(notes))
 
-    def prepare_next(self) -> float:
+    def prepare_next(self, time_left: float | None = None) -> float:
         """Prepare the MPC's next tick (``CentroidalMPC.prepare``), one period after the
-        last plan; call it once that plan is sent. Returns the wall time it took (s)."""
+        last plan; call it once that plan is sent. ``time_left``: wall time (s) until the
+        next estimate is due; a preparation that would not end by then (as long as the
+        recent ones took) is skipped, so that a late tick does not make the next one late
+        too (``stats["preparations_skipped"]``). Returns the wall time it took (s)."""
         t, self._next_plan = self._next_plan, None
         if t is None or not self.params.real_time_iteration:
             return 0.0
-        return self.mpc.prepare(t)
+        if time_left is not None and self._preparation_time > time_left:
+            self.stats["preparations_skipped"] += 1
+            return 0.0
+        took = self.mpc.prepare(t)
+        if took > 0.0:
+            weight = PREPARATION_SMOOTHING if self._preparation_time > 0.0 else 1.0
+            self._preparation_time += weight * (took - self._preparation_time)
+        return took
 
     def record_latency(self, latency: float) -> bool:
         """Report a plan's latency (s, clock in use: its state's stamp to its sending);

@@ -308,22 +308,22 @@ class CentroidalMPC:
             refs.state, refs.footholds = copy_reference_state(prep.reference_states[1]), \
                 prep.footholds.copy()
         else:
-            state = copy_reference_state(refs.state)
             refs.state = copy_reference_state(prep.reference_states[0])
             params = refs.stage_references(prep.t, schedule, prep.command, *prep.measurement)
             redo, terminal = prep.changed_stages(params)
-            if not prep.worthwhile(redo):
-                refs.state = state
-                return None
             stage_bounds = self.bounds.of_schedule(schedule)
         soles = measurement[3]
         refs.node0_feedback(params[0], soles[0], soles[2])
         X = prep.X.copy()
         X[0] = x0
-        self.linearization.stages(prep.blocks, X, prep.U, params, redo, terminal)
+        blocks = prep.blocks
+        if prep.per_stage(redo):
+            self.linearization.stages(blocks, X, prep.U, params, redo, terminal)
+        else:  # (the unchanged stages come out as prepared)
+            blocks, _ = self.linearization.horizon(X, prep.U, params)
         parts = {key: part.without(redo) for key, part in prep.reductions.items()}
         self._redone = int(redo.sum())
-        return params, X, prep.U, stage_bounds, prep.blocks, parts, prep.time
+        return params, X, prep.U, stage_bounds, blocks, parts, prep.time
 
     def _solve(self, x0, t, schedule, command, sqp_iterations, start):
         projection = 0.0

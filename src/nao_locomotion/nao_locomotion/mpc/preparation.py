@@ -19,10 +19,10 @@ parameters if the schedule is the one expected, else recomputes them from the re
 (the same predicted state and command), adds node 0's height and tilt feedback from the
 new estimate, and redoes, stage by stage, what changed: stage 0 always (the new
 estimate), and every stage whose parameters differ from the prepared ones (a phase change
-entering the horizon's end, a touchdown). HPIPM then solves. The result is the
+entering the horizon's end, a touchdown; the whole horizon's linearisation when many
+changed, but the elimination of those stages alone). HPIPM then solves. The result is the
 Gauss-Newton step the full tick would take from references made from the state the last
-plan predicted. A tick at another time than prepared, or one that changes many stages, is
-solved in full.
+plan predicted. A tick at another time than prepared is solved in full.
 """
 
 from __future__ import annotations
@@ -40,9 +40,9 @@ TIME_TOL = 1e-6
 #: swing height reference is a running sum, whose rounding differs with the node it
 #: starts at (1e-18 m).
 PARAM_TOL = 1e-9
-#: Past this fraction of the stages changed, the tick is solved in full: one call of the
-#: horizon's linearisation costs less than many of a single stage's.
-MAX_CHANGED_FRACTION = 0.25
+#: Past this many changed stages the horizon's linearisation is called again rather than
+#: one stage's that often (about 0.09 ms a stage against 1.8 ms for all 25).
+PER_STAGE_LIMIT = 8
 
 
 @dataclass
@@ -103,8 +103,9 @@ class Preparation:
         return redo, bool(differ[-1])
 
     @staticmethod
-    def worthwhile(redo: np.ndarray) -> bool:
-        return int(redo.sum()) <= max(1, int(MAX_CHANGED_FRACTION * (len(redo) - 1)))
+    def per_stage(redo: np.ndarray) -> bool:
+        """Whether to linearise the ``redo`` stages one by one (else the whole horizon)."""
+        return int(redo.sum()) <= PER_STAGE_LIMIT
 
 
 def copy_reference_state(state: ReferenceState | None) -> ReferenceState | None:
