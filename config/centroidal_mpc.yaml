@@ -115,5 +115,5 @@ centroidal_mpc:
     max_extra_width: 0.08
     # a foothold's yaw stays within this of the stance sole's [rad]
     max_foot_yaw: 0.4
-    # niceness of the node's main thread (-20 … 19; lower runs first when the CPU is contended; below the inherited one needs root or CAP_SYS_NICE, else a warning and the inherited one)
-    niceness: -10
+    # added to the niceness the node inherits, as nice -n does (lower runs first when the CPU is contended; negative needs root or CAP_SYS_NICE, else a warning and the inherited one)
+    nice_adjustment: -10

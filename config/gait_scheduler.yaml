@@ -45,5 +45,5 @@ gait_scheduler:
     use_measured_contact: true
     # measured contact older than this (clock in use) is not used [s]
     contact_timeout: 0.1
-    # niceness of the node's main thread (-20 … 19; lower runs first when the CPU is contended; below the inherited one needs root or CAP_SYS_NICE, else a warning and the inherited one)
-    niceness: -10
+    # added to the niceness the node inherits, as nice -n does (lower runs first when the CPU is contended; negative needs root or CAP_SYS_NICE, else a warning and the inherited one)
+    nice_adjustment: -10

@@ -82,5 +82,5 @@ mujoco_sim:
     video_fps: 25.0  # video frame rate (sim time) [Hz]
     video_width: 640  # video width [px]
     video_height: 480  # video height [px]
-    # niceness of the node's main thread (-20 … 19; lower runs first when the CPU is contended; below the inherited one needs root or CAP_SYS_NICE, else a warning and the inherited one)
-    niceness: 0
+    # added to the niceness the node inherits, as nice -n does (lower runs first when the CPU is contended; negative needs root or CAP_SYS_NICE, else a warning and the inherited one)
+    nice_adjustment: 0

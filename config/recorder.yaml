@@ -15,5 +15,5 @@ recorder:
     fsync: false  # fsync after every chunk (survive power loss)
     min_free_space: 50.0  # refuse to start / stop cleanly below this free space [MB]
     status_period: 5.0  # period of the progress log line [s]
-    # niceness of the node's main thread (-20 … 19; lower runs first when the CPU is contended; below the inherited one needs root or CAP_SYS_NICE, else a warning and the inherited one)
-    niceness: 5
+    # added to the niceness the node inherits, as nice -n does (lower runs first when the CPU is contended; negative needs root or CAP_SYS_NICE, else a warning and the inherited one)
+    nice_adjustment: 5

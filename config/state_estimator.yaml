@@ -43,5 +43,5 @@ state_estimator:
     sensor_queue_depth: 5
     # publish /state_estimate/odom at every sensor sample instead of at the first sample of each control period: the MPC reads one estimate per tick, and each message costs every subscriber a wake-up
     publish_every_sample: false
-    # niceness of the node's main thread (-20 … 19; lower runs first when the CPU is contended; below the inherited one needs root or CAP_SYS_NICE, else a warning and the inherited one)
-    niceness: -10
+    # added to the niceness the node inherits, as nice -n does (lower runs first when the CPU is contended; negative needs root or CAP_SYS_NICE, else a warning and the inherited one)
+    nice_adjustment: -10

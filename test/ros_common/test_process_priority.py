@@ -7,7 +7,7 @@ import pytest
 import rclpy
 from rclpy.node import Node
 
-from nao_ros_common.process_priority import apply_niceness
+from nao_ros_common.process_priority import apply_nice_adjustment
 
 
 @pytest.fixture
@@ -35,19 +35,21 @@ def in_thread(function):
     return out["result"], out["niceness"]
 
 
-def test_a_higher_niceness_is_set_on_the_calling_thread_only(node):
+def test_an_adjustment_adds_to_the_inherited_niceness_of_the_calling_thread_only(node):
     before = os.getpriority(os.PRIO_PROCESS, 0)
-    target = min(before + 3, 19)
-    result, after = in_thread(lambda: apply_niceness(node, target))
-    assert result == after == target
+    result, after = in_thread(lambda: apply_nice_adjustment(node, 3))
+    assert result == after == min(before + 3, 19)
     assert os.getpriority(os.PRIO_PROCESS, 0) == before
+    # Past 19 the niceness stays at 19, as nice -n does.
+    result, after = in_thread(lambda: apply_nice_adjustment(node, 39))
+    assert result == after == 19
 
 
 @pytest.mark.skipif(os.geteuid() != 0, reason="lowering niceness needs root here")
-def test_a_lower_niceness_is_set_with_privileges(node):
+def test_a_negative_adjustment_is_applied_with_privileges(node):
     def lower():
         base = os.getpriority(os.PRIO_PROCESS, 0)
-        return base, apply_niceness(node, base - 2)
+        return base, apply_nice_adjustment(node, -2)
 
     (base, lowered), after = in_thread(lower)
     assert lowered == after == base - 2

@@ -63,7 +63,7 @@ from nao_ros_common.log_throttle import LogThrottle
 from nao_ros_common.message_checks import joint_state_problem, odometry_problem
 from nao_ros_common.parameters import declare_schema
 from nao_ros_common.polled_topics import PolledTopics
-from nao_ros_common.process_priority import NICENESS_DOC, apply_niceness
+from nao_ros_common.process_priority import NICE_ADJUSTMENT_DOC, apply_nice_adjustment
 from nao_ros_common.runner import run_node
 
 THROTTLE = 2.0
@@ -80,7 +80,7 @@ class MpcNodeParams:
     visualization_period: float = param(
         0.1, "s", "/mpc/predicted_com and /mpc/markers are published at most this often "
         "(clock in use; 0: every tick): building them costs about 3 ms of a tick", 0.0, 10.0)
-    niceness: int = param(-10, *NICENESS_DOC)
+    nice_adjustment: int = param(-10, *NICE_ADJUSTMENT_DOC)
 
 
 #: The tick's parameters, the node's own, then the MPC problem's.
@@ -94,7 +94,7 @@ class CentroidalMpcNode(Node):
     def __init__(self):
         super().__init__("centroidal_mpc")
         self.params = p = declare_schema(self, NODE_SCHEMA)
-        apply_niceness(self, p["niceness"])
+        apply_nice_adjustment(self, p["nice_adjustment"])
         config = build(MpcConfig, p)
         self.mpc = CentroidalMPC(config)
         self.tick = MpcTick(self.mpc, build(MpcTickParams, p))

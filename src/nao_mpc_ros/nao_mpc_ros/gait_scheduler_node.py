@@ -51,7 +51,7 @@ from nao_locomotion.stack_timing import StackTiming
 from nao_ros_common import contact_schedule_msg, contacts_msg, qos
 from nao_ros_common.conversions import seconds_to_stamp, twist_tuple
 from nao_ros_common.parameters import declare_schema
-from nao_ros_common.process_priority import NICENESS_DOC, apply_niceness
+from nao_ros_common.process_priority import NICE_ADJUSTMENT_DOC, apply_nice_adjustment
 from nao_ros_common.runner import run_node
 
 
@@ -64,7 +64,7 @@ class GaitNodeParams:
                                        "/state_estimate/contacts")
     contact_timeout: float = param(0.1, "s", "measured contact older than this (clock in "
                                    "use) is not used", 0.001, 10.0)
-    niceness: int = param(-10, *NICENESS_DOC)
+    nice_adjustment: int = param(-10, *NICE_ADJUSTMENT_DOC)
 
 
 NODE_SCHEMA: tuple[Param, ...] = schema(CommandFilterParams, GaitParams, GaitNodeParams)
@@ -77,7 +77,7 @@ class GaitSchedulerNode(Node):
     def __init__(self):
         super().__init__("gait_scheduler")
         self.params = declare_schema(self, NODE_SCHEMA)
-        apply_niceness(self, self.params["niceness"])
+        apply_nice_adjustment(self, self.params["nice_adjustment"])
         self.filter = VelocityCommandFilter(build(CommandFilterParams, self.params))
         self.scheduler = GaitScheduler(build(GaitParams, self.params))
         self._contact: tuple[float, tuple[bool, bool]] | None = None

@@ -59,7 +59,7 @@ from nao_ros_common import contacts_msg, qos
 from nao_ros_common.conversions import stamp_to_seconds
 from nao_ros_common.message_checks import joint_state_problem
 from nao_ros_common.parameters import declare_schema
-from nao_ros_common.process_priority import NICENESS_DOC, apply_niceness
+from nao_ros_common.process_priority import NICE_ADJUSTMENT_DOC, apply_nice_adjustment
 from nao_ros_common.runner import run_node
 
 
@@ -82,7 +82,7 @@ class EstimatorNodeParams:
         "first sample of each control period: the MPC reads one estimate per tick, and "
         "each message costs every subscriber a wake-up")
     control_period: float = same_param(StackTiming, "control_period")
-    niceness: int = param(-10, *NICENESS_DOC)
+    nice_adjustment: int = param(-10, *NICE_ADJUSTMENT_DOC)
 
 
 NODE_SCHEMA: tuple[Param, ...] = schema(EstimatorParams, EstimatorNodeParams)
@@ -100,7 +100,7 @@ class StateEstimatorNode(Node):
     def __init__(self):
         super().__init__("state_estimator")
         self.params = declare_schema(self, NODE_SCHEMA)
-        apply_niceness(self, self.params["niceness"])
+        apply_nice_adjustment(self, self.params["nice_adjustment"])
         self.estimator = StateEstimator(build(EstimatorParams, self.params))
         self.sync = SampleSynchronizer(STREAMS, self.params["sync_tolerance"])
         self.odom_pub = self.create_publisher(Odometry, "/state_estimate/odom", qos.SENSOR)

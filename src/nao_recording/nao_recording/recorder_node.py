@@ -37,7 +37,7 @@ from nao_locomotion.parameters import Param, ParameterError, param, schema
 from nao_recording.bag_io.ros_types import bag_qos, message_class, subscription_qos
 from nao_ros_common.parameters import declare_schema
 from nao_ros_common.polled_topics import PolledTopics
-from nao_ros_common.process_priority import NICENESS_DOC, apply_niceness
+from nao_ros_common.process_priority import NICE_ADJUSTMENT_DOC, apply_nice_adjustment
 from nao_ros_common.runner import run_node
 
 
@@ -67,7 +67,7 @@ class RecorderParams:
         "refuse to start / stop cleanly below this free space",
         0.0, 10000000.0)
     status_period: float = param(5.0, "s", "period of the progress log line", 0.5, 3600.0)
-    niceness: int = param(5, *NICENESS_DOC)
+    nice_adjustment: int = param(5, *NICE_ADJUSTMENT_DOC)
 
 
 RECORDER_SCHEMA: tuple[Param, ...] = schema(RecorderParams)
@@ -91,7 +91,7 @@ class RecorderNode(Node):
     def __init__(self):
         super().__init__("recorder")
         self.params = p = declare_schema(self, RECORDER_SCHEMA)
-        apply_niceness(self, p["niceness"])
+        apply_nice_adjustment(self, p["nice_adjustment"])
         self.exit_status = 0
         self.bag_dir = pathlib.Path(p["output_dir"]) if p["output_dir"] else default_bag_dir()
         self._wanted = set(split_topics(p["topics"]))

@@ -4,11 +4,12 @@ On this 2-core machine the stack's processes contend for the CPU at every contro
 the estimate, the schedule and the plan are computed while the simulator integrates and
 the recorder writes. The control path (estimator, gait scheduler, MPC) is what the
 deadline waits for, so it runs first when both cores are busy, as a robot's control loop
-runs at a real-time priority (walking 0.2 m/s node by node: latency median 17.4 → 13.9 ms,
-ticks answered in time 71 → 85 % at niceness −10; docs/realtime.md). Each node has a
-``niceness`` parameter; the node sets it on its main thread, which runs its callbacks
-(DDS's own threads keep theirs). Below the inherited niceness needs root or
-CAP_SYS_NICE: without, the node warns once and runs at the inherited niceness.
+runs at a real-time priority (docs/realtime.md). Each node has a ``nice_adjustment``
+parameter: like ``nice -n``, it is added to the niceness the node inherits, so a stack
+started under ``nice -n 19`` keeps its nodes' order and stays below everything else. The
+node applies it to its main thread, which runs its callbacks (DDS's own threads keep
+theirs). A negative adjustment needs root or CAP_SYS_NICE: without, the node warns once
+and runs at the inherited niceness.
 """
 
 from __future__ import annotations
@@ -17,15 +18,17 @@ import os
 
 from rclpy.node import Node
 
-#: The ``niceness`` parameter's (unit, description, range), shared by the node schemas.
-NICENESS_DOC = ("", "niceness of the node's main thread (-20 … 19; lower runs first when the "
-                "CPU is contended; below the inherited one needs root or CAP_SYS_NICE, else a "
-                "warning and the inherited one)", -20, 19)
+#: The ``nice_adjustment`` parameter's (unit, description, range), shared by the schemas.
+NICE_ADJUSTMENT_DOC = ("", "added to the niceness the node inherits, as nice -n does (lower "
+                       "runs first when the CPU is contended; negative needs root or "
+                       "CAP_SYS_NICE, else a warning and the inherited one)", -39, 39)
 
 
-def apply_niceness(node: Node, niceness: int) -> int:
-    """Set the calling thread's niceness (Linux: per thread); returns the one in effect."""
+def apply_nice_adjustment(node: Node, adjustment: int) -> int:
+    """Add ``adjustment`` to the calling thread's niceness (Linux: per thread), within
+    -20 … 19; returns the niceness in effect."""
     current = os.getpriority(os.PRIO_PROCESS, 0)
+    niceness = min(19, max(-20, current + adjustment))
     if niceness == current:
         return current
     try:

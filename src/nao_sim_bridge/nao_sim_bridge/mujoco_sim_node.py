@@ -55,7 +55,7 @@ from nao_ros_common import qos
 from nao_ros_common.conversions import duration_to_seconds, stamp_to_seconds
 from nao_ros_common.log_throttle import LogThrottle
 from nao_ros_common.parameters import declare_schema
-from nao_ros_common.process_priority import apply_niceness
+from nao_ros_common.process_priority import apply_nice_adjustment
 from nao_ros_common.runner import run_node
 from nao_sim_bridge.pacing_diagnostics import pacing_diagnostics
 from nao_sim_bridge.sensor_messages import SensorMessages, stamp_from_ns
@@ -93,7 +93,7 @@ class MujocoSimNode(Node):
     def __init__(self):
         super().__init__("mujoco_sim")
         self.params = declare_schema(self, SCHEMA)
-        apply_niceness(self, self.params["niceness"])
+        apply_nice_adjustment(self, self.params["nice_adjustment"])
         errors = check_consistency(self.params)
         if errors:
             raise ParameterError("invalid parameters:\n  " + "\n  ".join(errors))

@@ -16,7 +16,7 @@ from nao_locomotion.parameters import Param, param, schema
 from nao_locomotion.sim.pacer import PacingParams
 from nao_locomotion.sim.profiles import PROFILES
 from nao_locomotion.sim.simulator import SimParams
-from nao_ros_common.process_priority import NICENESS_DOC
+from nao_ros_common.process_priority import NICE_ADJUSTMENT_DOC
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ class SimNodeParams:
     video_fps: float = param(25.0, "Hz", "video frame rate (sim time)", 1.0, 60.0)
     video_width: int = param(640, "px", "video width", 64, 1920)
     video_height: int = param(480, "px", "video height", 64, 1080)
-    niceness: int = param(0, *NICENESS_DOC)
+    nice_adjustment: int = param(0, *NICE_ADJUSTMENT_DOC)
 
 
 SCHEMA: tuple[Param, ...] = schema(SimParams, PacingParams, SimNodeParams)
