@@ -47,7 +47,9 @@ def run(tmp_path_factory):
 
     def client() -> None:
         try:
-            seen.update(watch(f"ws://127.0.0.1:{port}", WATCHED, seconds=5.0))
+            # Until the run ends and the bridge closes (CI: 5 s from the advertisements
+            # ended before the loaded machine's lockstep run had sent a joint state).
+            seen.update(watch(f"ws://127.0.0.1:{port}", WATCHED, seconds=120.0))
         except Exception as exc:  # reported by the test that needs it
             seen["error"] = repr(exc)
 
