@@ -41,6 +41,12 @@ gait_scheduler:
     max_swing_extension: 0.05
     # downward speed reference of a sole swinging past its nominal end [m/s]
     late_descent_speed: 0.05
+    # take a recovery step when the estimated capture point leaves the support polygon by more than capture_margin (standing, or in double support)
+    recovery_steps: true
+    # how far the capture point may lie outside the support polygon (convex hull of both soles' corners) before a recovery step [m]
+    capture_margin: 0.02
+    # least double support after a touchdown before a recovery swing lifts off [s]
+    recovery_double_support: 0.05
     # end swings early/late from /state_estimate/contacts
     use_measured_contact: true
     # measured contact older than this (clock in use) is not used [s]

@@ -3,10 +3,14 @@
 Subscribes ``/cmd_vel`` (geometry_msgs/Twist: linear.x, linear.y in m/s, angular.z in
 rad/s; the other components are ignored) and ``/state_estimate/contacts``
 (sensor_msgs/JointState from the estimator, position = contact flags) for touchdown
-events. At every multiple of ``control_period`` of the clock in use (sim time under the
-simulator) it publishes, on the first contact message or clock reading at or after
-k * control_period (the estimator sends a contact message per period, so in lockstep the
-tick of t_k uses the contact measured at t_k):
+events and, with ``recovery_steps``, the newest ``/state_estimate/odom`` and
+``/joint_states`` at each tick (read without callbacks): the estimated CoM, its velocity
+and the sole corners, from which a capture point beyond the support polygon starts a
+recovery step (:mod:`nao_locomotion.gait.capture_step`). At every multiple of
+``control_period`` of the clock in use (sim time under the simulator) it publishes, on
+the first contact message or clock reading at or after k * control_period (the
+estimator sends a contact message per period, so in lockstep the tick of t_k uses the
+contact measured at t_k):
 
 * ``/gait/contact_schedule`` (trajectory_msgs/JointTrajectory, encoded by
   :mod:`nao_ros_common.contact_schedule_msg`): the schedule over the MPC horizon from
@@ -33,24 +37,37 @@ from dataclasses import dataclass
 
 import numpy as np
 from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 from nao_locomotion.gait import (
+    BalanceObservation,
     CommandFilterParams,
     GaitObservation,
     GaitParams,
     GaitScheduler,
     VelocityCommandFilter,
 )
+from nao_locomotion.loop.balance_observation import BalanceKinematics
+from nao_locomotion.model import MOTOR_JOINTS, load_robot_model
 from nao_locomotion.parameters import Param, build, param, same_param, schema
 from nao_locomotion.stack_timing import StackTiming
 from nao_ros_common import contact_schedule_msg, contacts_msg, qos
-from nao_ros_common.conversions import seconds_to_stamp, twist_tuple
+from nao_ros_common.conversions import (
+    joint_state_maps,
+    odometry_arrays,
+    seconds_to_stamp,
+    stamp_to_seconds,
+    twist_tuple,
+)
+from nao_ros_common.message_checks import joint_state_problem, odometry_problem
 from nao_ros_common.parameters import declare_schema
+from nao_ros_common.polled_topics import PolledTopics
 from nao_ros_common.process_priority import NICE_ADJUSTMENT_DOC, apply_nice_adjustment
 from nao_ros_common.runner import run_node
 
@@ -71,6 +88,7 @@ NODE_SCHEMA: tuple[Param, ...] = schema(CommandFilterParams, GaitParams, GaitNod
 THROTTLE = 2.0
 LATEST_COMMAND = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                             history=HistoryPolicy.KEEP_LAST)
+ESTIMATE_TOPIC, JOINTS_TOPIC = "/state_estimate/odom", "/joint_states"
 
 
 class GaitSchedulerNode(Node):
@@ -95,6 +113,15 @@ class GaitSchedulerNode(Node):
         if self.params["use_measured_contact"]:
             self.create_subscription(JointState, "/state_estimate/contacts",
                                      self._on_contacts, qos.SENSOR)
+        self._recovery_steps = 0
+        self._balance_reader: PolledTopics | None = None
+        self._estimate: tuple[float, tuple[np.ndarray, ...]] | None = None
+        self._joints: tuple[float, dict[str, float], dict[str, float]] | None = None
+        if self.params["recovery_steps"]:
+            self._kinematics = BalanceKinematics(load_robot_model())
+            self._balance_reader = PolledTopics(self)
+            self._balance_reader.subscribe(ESTIMATE_TOPIC, Odometry, LATEST_COMMAND)
+            self._balance_reader.subscribe(JOINTS_TOPIC, JointState, LATEST_COMMAND)
         self._t_last: float | None = None
         self._tick_index: int | None = None
         # Ticks sit on the grid k * control_period of the clock (where the MPC's ticks are),
@@ -115,6 +142,8 @@ class GaitSchedulerNode(Node):
         self.filter.reset()
         self.scheduler.reset()
         self._contact = None
+        self._estimate = self._joints = None
+        self._recovery_steps = 0
 
     def _on_reset(self, _request, response):
         self._reset()
@@ -174,6 +203,35 @@ class GaitSchedulerNode(Node):
             return None
         return flags
 
+    def _balance(self, t: float) -> BalanceObservation | None:
+        """The balance state of the newest estimate and joint states, when both are within
+        ``contact_timeout`` of ``t`` (else no recovery steps this tick)."""
+        reader = self._balance_reader
+        if reader is None:
+            return None
+        for taken in reader.take(ESTIMATE_TOPIC)[-1:]:
+            msg = deserialize_message(taken[0], Odometry)
+            problem = odometry_problem(msg)
+            if problem:
+                self.get_logger().warning(f"{ESTIMATE_TOPIC} refused: {problem}",
+                                          throttle_duration_sec=THROTTLE)
+            else:
+                self._estimate = (stamp_to_seconds(msg.header.stamp), odometry_arrays(msg))
+        for taken in reader.take(JOINTS_TOPIC)[-1:]:
+            msg = deserialize_message(taken[0], JointState)
+            problem = joint_state_problem(msg, MOTOR_JOINTS)
+            if problem:
+                self.get_logger().warning(f"{JOINTS_TOPIC} refused: {problem}",
+                                          throttle_duration_sec=THROTTLE)
+            else:
+                self._joints = (stamp_to_seconds(msg.header.stamp), *joint_state_maps(msg))
+        if self._estimate is None or self._joints is None:
+            return None
+        timeout = self.params["contact_timeout"]
+        if max(abs(t - self._estimate[0]), abs(t - self._joints[0])) > timeout:
+            return None
+        return self._kinematics.observe(*self._estimate[1], *self._joints[1:])
+
     def _poll(self, t_event: float = -np.inf) -> None:
         """Tick if the clock (or an event stamped ahead of it, s) crossed the grid."""
         t = max(self._now(), t_event)
@@ -194,7 +252,11 @@ class GaitSchedulerNode(Node):
 
     def _tick(self, t: float) -> None:
         command = self.filter.step(t)
-        schedule = self.scheduler.step(GaitObservation(command, self._measured(t)), t)
+        schedule = self.scheduler.step(
+            GaitObservation(command, self._measured(t), self._balance(t)), t)
+        if self.scheduler.recovery_steps != self._recovery_steps:
+            self._recovery_steps = self.scheduler.recovery_steps
+            self.get_logger().info(f"recovery step {self._recovery_steps} at {t:.2f} s")
         stamp = seconds_to_stamp(t)
         self.schedule_pub.publish(self._schedule_msg.fill(schedule, stamp))
         out = self._command_msg

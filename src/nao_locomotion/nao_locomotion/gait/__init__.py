@@ -1,5 +1,7 @@
-"""Gait: the velocity command filter, the swing profile, the scheduler and its schedule."""
+"""Gait: the velocity command filter, the swing profile, the scheduler and its schedule,
+the capture-point trigger of recovery steps."""
 
+from nao_locomotion.gait.capture_step import BalanceObservation, CaptureAssessment
 from nao_locomotion.gait.command_filter import (
     CommandFilterParams,
     FilteredCommand,
@@ -21,6 +23,8 @@ from nao_locomotion.gait.swing_profile import SwingProfile
 __all__ = [
     "LEFT",
     "RIGHT",
+    "BalanceObservation",
+    "CaptureAssessment",
     "CommandFilterParams",
     "ContactSchedule",
     "FilteredCommand",

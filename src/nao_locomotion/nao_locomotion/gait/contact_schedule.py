@@ -12,6 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Sole indices of the schedule's columns (``SOLE_FRAMES`` order).
+LEFT, RIGHT = 0, 1
+
 
 @dataclass(frozen=True)
 class ContactSchedule:

@@ -18,6 +18,13 @@ Measured contact (from the estimator) adapts the timing: a touchdown after
 ``touchdown_min_progress`` of the swing ends it early (stance now, everything after it
 re-planned); a sole still in the air at the nominal touchdown keeps swinging, descending
 at ``late_descent_speed``, for at most ``max_swing_extension``.
+
+Recovery steps (``recovery_steps``): standing or in double support, an estimated capture
+point more than ``capture_margin`` outside the polygon of both soles
+(:mod:`~nao_locomotion.gait.capture_step`) ends the phase now, or
+``recovery_double_support`` after the last touchdown, and the sole it leaves towards
+swings (standing: one step, then standing again). The MPC places that swing's foothold
+from its own measured capture point, as it places every foothold.
 """
 
 from __future__ import annotations
@@ -28,13 +35,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from nao_locomotion.gait.capture_step import BalanceObservation, assess
 from nao_locomotion.gait.command_filter import FilteredCommand
-from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.gait.contact_schedule import LEFT, RIGHT, ContactSchedule
 from nao_locomotion.gait.swing_profile import SwingProfile
 from nao_locomotion.parameters import param, same_param
 from nao_locomotion.stack_timing import StackTiming
 
-LEFT, RIGHT = 0, 1
 #: Time tolerance (s): phase boundaries computed by sums of durations meet clock ticks.
 _EPS = 1e-9
 #: Swing ends kept in ``GaitScheduler.touchdowns`` (a diagnostic; bounded for long runs).
@@ -66,6 +73,15 @@ class GaitParams:
                                        "end for a measured touchdown", 0.0, 0.5)
     late_descent_speed: float = param(0.05, "m/s", "downward speed reference of a sole "
                                       "swinging past its nominal end", 0.0, 1.0)
+    recovery_steps: bool = param(True, "", "take a recovery step when the estimated "
+                                 "capture point leaves the support polygon by more than "
+                                 "capture_margin (standing, or in double support)")
+    capture_margin: float = param(0.02, "m", "how far the capture point may lie outside "
+                                  "the support polygon (convex hull of both soles' "
+                                  "corners) before a recovery step", 0.0, 0.3)
+    recovery_double_support: float = param(0.05, "s", "least double support after a "
+                                           "touchdown before a recovery swing lifts off",
+                                           0.0, 1.0)
     horizon_nodes: int = same_param(StackTiming, "horizon_nodes")
     horizon_dt: float = same_param(StackTiming, "horizon_dt")
 
@@ -77,7 +93,8 @@ class Phase:
     ``kind`` is "stand" (no end), "double_support" or "swing"; ``swing_foot`` is
     LEFT/RIGHT for a swing, else -1. ``nominal_end`` is a swing's planned touchdown
     (its end may be earlier, after an early touchdown, or later, while a late one waits);
-    ``extended`` marks a swing waiting past it, ``touched_down`` one ended by contact.
+    ``extended`` marks a swing waiting past it, ``touched_down`` one ended by contact,
+    ``recovery`` a swing the capture point started.
     """
 
     kind: str
@@ -87,6 +104,7 @@ class Phase:
     nominal_end: float = math.inf
     extended: bool = False
     touched_down: bool = False
+    recovery: bool = False
 
 
 @dataclass(frozen=True)
@@ -97,10 +115,13 @@ class GaitObservation:
         command: the filtered velocity command (its target decides walk or stand).
         measured_contact: per sole (left, right), True when the estimator sees the sole
             loaded; None when no measurement is available (then timing is nominal).
+        balance: the estimated CoM and soles for the recovery-step trigger; None: no
+            recovery steps.
     """
 
     command: FilteredCommand
     measured_contact: tuple[bool, bool] | None = None
+    balance: BalanceObservation | None = None
 
 
 class GaitScheduler:
@@ -119,6 +140,10 @@ class GaitScheduler:
         self._closing_left = 0
         self._steps_taken = 0
         self._t_last: float | None = None
+        #: the phase a recovery step cut short (its end is the step's lift-off)
+        self._cut: Phase | None = None
+        #: recovery steps started since the reset
+        self.recovery_steps = 0
         #: the last TOUCHDOWN_HISTORY swing ends, oldest first: (foot, time s, "early",
         #: "nominal", "late" or "forced" — extended to its bound without a touchdown)
         self.touchdowns: deque[tuple[int, float, str]] = deque(maxlen=TOUCHDOWN_HISTORY)
@@ -133,6 +158,9 @@ class GaitScheduler:
         self._advance(t, observation.measured_contact)
         self._update_mode(observation.command, t)
         self._advance(t, observation.measured_contact)
+        if observation.balance is not None and self.params.recovery_steps:
+            self._recover(observation.balance, t)
+            self._advance(t, observation.measured_contact)
         return self._sample(t)
 
     def touchdown(self, foot: int, t: float) -> bool:
@@ -193,6 +221,27 @@ class GaitScheduler:
         elif self.mode == "stopping" and walk:
             self.mode = "walking"
 
+    def _recover(self, balance: BalanceObservation, t: float) -> None:
+        """Start a recovery step when the capture point is beyond the margin.
+
+        Standing or in double support only (a swing is already the step; the MPC's
+        foothold follows the capture point). The current phase is cut short so that the
+        swing lifts off now, or ``recovery_double_support`` after the last touchdown.
+        """
+        cur = self.current
+        if cur.kind == "swing" or cur is self._cut:
+            return
+        preferred = None if self.mode == "standing" else self._next_foot
+        verdict = assess(balance, preferred)
+        if verdict.outside <= self.params.capture_margin:
+            return
+        if self.mode == "standing":  # one step, then stand again
+            self.mode, self._closing_left = "stopping", 1
+        self._next_foot = verdict.foot
+        self.recovery_steps += 1
+        lift_off = max(t, cur.start + self.params.recovery_double_support)
+        self.current = self._cut = replace(cur, end=min(cur.end, lift_off))
+
     def _first_foot(self, command: FilteredCommand) -> int:
         deadband = self.params.standing_deadband
         target = command.target
@@ -224,6 +273,8 @@ class GaitScheduler:
                     self.touchdowns.append((ended.swing_foot, ended.end, "forced"))
             self.current, self._next_foot, self._closing_left, self.mode = self._following(
                 ended, self._next_foot, self._closing_left, self.mode)
+            if ended is self._cut and self.current.kind == "swing":
+                self.current = replace(self.current, recovery=True)
 
     def _following(self, last: Phase, foot: int, closing: int, mode: str
                    ) -> tuple[Phase, int, int, str]:

@@ -139,10 +139,13 @@ def _library() -> dict[str, Scenario]:
         Scenario("step_in_place_30s", 30.0, gait={"step_in_place": True}, steady=(5.0, 30.0)),
     ]
     directions = {"fwd": (1, 0), "back": (-1, 0), "left": (0, 1), "right": (0, -1)}
+    # Push limits are measured in 5 N steps (issue 13): standing to 100 N, walking to 60 N.
     for d, (ux, uy) in directions.items():
-        for f in (5, 10, 15, 20, 30):
+        for f in range(5, 105, 5):
             out.append(_push(f"push_stand_{d}_{f}N", (f * ux, f * uy, 0.0), None, 2.0))
-        out.append(_push(f"push_walk_{d}_10N", (10 * ux, 10 * uy, 0.0), (0.2, 0.0, 0.0), 6.0))
+        for f in range(5, 65, 5):
+            out.append(_push(f"push_walk_{d}_{f}N", (f * ux, f * uy, 0.0), (0.2, 0.0, 0.0),
+                             6.0))
     for v in (0.1, 0.2):
         out.append(_walk(f"walk_fwd_{v:g}", (v, 0.0, 0.0)))
     out += [
@@ -183,6 +186,7 @@ def evaluate(scenario: Scenario, records: list[TickRecord]) -> dict:
     out: dict = {"scenario": scenario.name, "seed": scenario.seed,
                  "offset": round(scenario.offset, 3), "duration": scenario.duration}
     out.update(metrics.run_figures(records))
+    out["recovery_steps"] = records[-1].recovery_steps if records else 0
     out.update(metrics.stance_slip(records))
     out.update(metrics.stance_width(records))
     out.update(metrics.estimator_error(records))

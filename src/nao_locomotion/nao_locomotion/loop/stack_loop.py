@@ -36,6 +36,7 @@ from nao_locomotion.gait import (
     GaitScheduler,
     VelocityCommandFilter,
 )
+from nao_locomotion.loop.balance_observation import BalanceKinematics
 from nao_locomotion.loop.latency_compensation import MODES
 from nao_locomotion.loop.mpc_tick import MpcTick, MpcTickParams
 from nao_locomotion.loop.plan_delivery import PlanDelivery
@@ -123,6 +124,7 @@ class TickRecord:
     mpc_cause: str = ""  #: MpcResult.cause ("" when ok)
     mpc_slack: float = 0.0  #: largest slack of the plan (SI unit of its row)
     mpc_violation: float = float("nan")  #: constraint violation of the plan applied
+    recovery_steps: int = 0  #: recovery steps the gait scheduler started so far
 
 
 def _yaw(quat_xyzw: np.ndarray) -> float:
@@ -143,6 +145,7 @@ class StackLoop:
         self.estimator = StateEstimator(p.estimator, self.robot)
         self.command_filter = VelocityCommandFilter(p.command_filter)
         self.gait = GaitScheduler(p.gait)
+        self.balance = BalanceKinematics(self.robot)
         self._sensor_steps = round(p.sensor_period / self.sim.dt)
         self.delivery = PlanDelivery(p.plan_latency, p.plan_latency_jitter, p.sensor_period,
                                      p.sim.imu.noise_seed)
@@ -193,9 +196,6 @@ class StackLoop:
         self.command_filter.request(*profile(t), t)
         filtered = self.command_filter.step(t)
         contact = (bool(est.contact[0]), bool(est.contact[1])) if est.valid else None
-        schedule = self.gait.step(GaitObservation(filtered, contact), t)
-        self._schedules.append(schedule)
-        del self._schedules[:-1 - self.params.schedule_delay]
         joints = JointSample(t, dict(zip(MOTOR_JOINTS, obs.q, strict=True)),
                              dict(zip(MOTOR_JOINTS, obs.v, strict=True)))
         if self.params.use_ground_truth:
@@ -204,6 +204,12 @@ class StackLoop:
         else:
             base = BaseEstimate(t, est.position, est.orientation, est.linear_velocity_torso,
                                 est.angular_velocity_torso)
+        balance = self.balance.observe(base.position, base.orientation, base.linear_velocity,
+                                       base.angular_velocity, joints.positions,
+                                       joints.velocities) if est.valid else None
+        schedule = self.gait.step(GaitObservation(filtered, contact, balance), t)
+        self._schedules.append(schedule)
+        del self._schedules[:-1 - self.params.schedule_delay]
         cmd = filtered.command
         outcome = self.mpc_tick.step(TickInputs(base, joints, self._schedules[0],
                                                 (cmd.vx, cmd.vy, cmd.wz), t), t)
@@ -239,7 +245,8 @@ class StackLoop:
             qp_iterations=0 if result is None else result.qp_iterations, fallen=obs.fallen,
             mpc_cause=outcome.reason.split(":")[0] if result is None else result.cause,
             mpc_slack=0.0 if result is None else result.slack,
-            mpc_violation=float("nan") if result is None else result.constraint_violation)
+            mpc_violation=float("nan") if result is None else result.constraint_violation,
+            recovery_steps=self.gait.recovery_steps)
 
     def run(self, duration: float, profile: Profile,
             pushes: dict[float, tuple[float, float, float]] | None = None,
