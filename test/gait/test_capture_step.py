@@ -117,3 +117,12 @@ def test_walking_a_recovery_step_cuts_the_double_support_after_a_touchdown():
     assert phases[1].start == pytest.approx(touchdown + 0.04)
     # The walk goes on, alternating from there.
     assert phases[3].kind == "swing" and phases[3].swing_foot == RIGHT
+
+
+def test_no_step_with_a_sole_whose_partner_is_off_the_floor():
+    # Pushed left onto the left sole, the right one lifted: the left cannot step.
+    sched = GaitScheduler(GaitParams())
+    sched.step(GaitObservation(still(), (True, False), balance([0.0, 0.13])), 1.0)
+    assert sched.recovery_steps == 0
+    sched.step(GaitObservation(still(), (True, True), balance([0.0, 0.13])), 1.02)
+    assert sched.recovery_steps == 1 and sched.current.swing_foot == LEFT

@@ -159,7 +159,7 @@ class GaitScheduler:
         self._update_mode(observation.command, t)
         self._advance(t, observation.measured_contact)
         if observation.balance is not None and self.params.recovery_steps:
-            self._recover(observation.balance, t)
+            self._recover(observation.balance, observation.measured_contact, t)
             self._advance(t, observation.measured_contact)
         return self._sample(t)
 
@@ -221,12 +221,15 @@ class GaitScheduler:
         elif self.mode == "stopping" and walk:
             self.mode = "walking"
 
-    def _recover(self, balance: BalanceObservation, t: float) -> None:
+    def _recover(self, balance: BalanceObservation, measured: tuple[bool, bool] | None,
+                 t: float) -> None:
         """Start a recovery step when the capture point is beyond the margin.
 
         Standing or in double support only (a swing is already the step; the MPC's
         foothold follows the capture point). The current phase is cut short so that the
-        swing lifts off now, or ``recovery_double_support`` after the last touchdown.
+        swing lifts off now, or ``recovery_double_support`` after the last touchdown. No
+        step while the sole that would carry the robot is measured off the floor: the
+        robot then rolls over the other sole's edge, which cannot lift.
         """
         cur = self.current
         if cur.kind == "swing" or cur is self._cut:
@@ -234,6 +237,8 @@ class GaitScheduler:
         preferred = None if self.mode == "standing" else self._next_foot
         verdict = assess(balance, preferred)
         if verdict.outside <= self.params.capture_margin:
+            return
+        if measured is not None and not measured[1 - verdict.foot]:
             return
         if self.mode == "standing":  # one step, then stand again
             self.mode, self._closing_left = "stopping", 1
