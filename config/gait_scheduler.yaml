@@ -44,7 +44,7 @@ gait_scheduler:
     # take a recovery step when the estimated capture point leaves the support polygon by more than capture_margin (standing, or in double support)
     recovery_steps: true
     # how far the capture point may lie outside the support polygon (convex hull of both soles' corners) before a recovery step [m]
-    capture_margin: 0.02
+    capture_margin: 0.0
     # least double support after a touchdown before a recovery swing lifts off [s]
     recovery_double_support: 0.05
     # end swings early/late from /state_estimate/contacts

@@ -73,8 +73,8 @@ def test_lateral_is_along_the_heading():
     assert verdict.foot == LEFT and verdict.outside == pytest.approx(0.0255)
 
 
-def test_standing_a_capture_point_beyond_the_margin_starts_one_step_at_once():
-    sched = GaitScheduler(GaitParams(capture_margin=0.02))
+def test_standing_a_capture_point_beyond_the_margin_starts_a_step_at_once():
+    sched = GaitScheduler(GaitParams(capture_margin=0.02, closing_steps=1))
     sched.step(GaitObservation(still(), (True, True), balance([0.03, 0.0])), 1.0)
     schedule = sched.step(GaitObservation(still(), (True, True), balance([0.125, 0.0])), 1.02)
     assert sched.recovery_steps == 0 and schedule.contact[0].tolist() == [1.0, 1.0]  # 1.5 cm out
@@ -82,9 +82,13 @@ def test_standing_a_capture_point_beyond_the_margin_starts_one_step_at_once():
     assert sched.recovery_steps == 1
     assert schedule.contact[0].tolist() == [1.0, 0.0]  # the right sole lifts off now
     assert sched.current.recovery and sched.current.start == pytest.approx(1.04)
-    # The step, then standing again (no more steps while the capture point is inside).
-    swing = sched.params.swing_duration
-    for t in np.arange(1.06, 1.04 + swing + 0.2, DT):
+    # The step, a closing step of the other sole, then standing (the capture point inside).
+    p = sched.params
+    phases = sched.phases(1.04 + 2 * p.swing_duration + p.double_support_duration)
+    assert [(ph.kind, ph.swing_foot) for ph in phases] == [
+        ("swing", RIGHT), ("double_support", -1), ("swing", LEFT), ("stand", -1)]
+    assert phases[2].start == pytest.approx(1.04 + p.swing_duration + p.double_support_duration)
+    for t in np.arange(1.06, phases[3].start + 0.1, DT):
         schedule = sched.step(GaitObservation(still(), None, balance([0.03, 0.0])), float(t))
     assert sched.mode == "standing" and schedule.contact.min() == 1.0
     assert sched.recovery_steps == 1

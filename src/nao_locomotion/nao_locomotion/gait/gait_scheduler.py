@@ -23,7 +23,7 @@ Recovery steps (``recovery_steps``): standing or in double support, an estimated
 point more than ``capture_margin`` outside the polygon of both soles
 (:mod:`~nao_locomotion.gait.capture_step`) ends the phase now, or
 ``recovery_double_support`` after the last touchdown, and the sole it leaves towards
-swings (standing: one step, then standing again). The MPC places that swing's foothold
+swings (standing: that step and ``closing_steps`` more, then standing again). The MPC places that swing's foothold
 from its own measured capture point, as it places every foothold.
 """
 
@@ -76,7 +76,7 @@ class GaitParams:
     recovery_steps: bool = param(True, "", "take a recovery step when the estimated "
                                  "capture point leaves the support polygon by more than "
                                  "capture_margin (standing, or in double support)")
-    capture_margin: float = param(0.02, "m", "how far the capture point may lie outside "
+    capture_margin: float = param(0.0, "m", "how far the capture point may lie outside "
                                   "the support polygon (convex hull of both soles' "
                                   "corners) before a recovery step", 0.0, 0.3)
     recovery_double_support: float = param(0.05, "s", "least double support after a "
@@ -240,8 +240,8 @@ class GaitScheduler:
             return
         if measured is not None and not measured[1 - verdict.foot]:
             return
-        if self.mode == "standing":  # one step, then stand again
-            self.mode, self._closing_left = "stopping", 1
+        if self.mode == "standing":  # the step, the closing steps, then stand again
+            self.mode, self._closing_left = "stopping", 1 + self.params.closing_steps
         self._next_foot = verdict.foot
         self.recovery_steps += 1
         lift_off = max(t, cur.start + self.params.recovery_double_support)
