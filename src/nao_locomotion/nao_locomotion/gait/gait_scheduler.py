@@ -23,8 +23,8 @@ Recovery steps (``recovery_steps``): standing or in double support, an estimated
 point more than ``capture_margin`` outside the polygon of both soles
 (:mod:`~nao_locomotion.gait.capture_step`) ends the phase now, or
 ``recovery_double_support`` after the last touchdown, and the sole it leaves towards
-swings (standing: that step and ``closing_steps`` more, then standing again). The MPC places that swing's foothold
-from its own measured capture point, as it places every foothold.
+swings (standing: that step and ``closing_steps`` more, then standing again). The MPC
+places that swing's foothold from its own measured capture point, as every foothold.
 """
 
 from __future__ import annotations
