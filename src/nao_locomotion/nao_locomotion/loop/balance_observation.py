@@ -18,11 +18,7 @@ from nao_locomotion.gait.capture_step import BalanceObservation
 from nao_locomotion.loop.mpc_observation import mpc_observation
 from nao_locomotion.model import CORNER_FRAMES, SOLE_FRAMES
 from nao_locomotion.model.robot_model import RobotModel
-
-
-def _yaw(quat_xyzw: np.ndarray) -> float:
-    x, y, z, w = quat_xyzw
-    return float(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+from nao_locomotion.mpc.ocp import yaw_of
 
 
 class BalanceKinematics:
@@ -48,4 +44,4 @@ class BalanceKinematics:
         corners = np.array([[data.oMf[f].translation[:2] for f in sole]
                             for sole in self._corners])
         return BalanceObservation(data.com[0].copy(), data.vcom[0].copy(), corners,
-                                  _yaw(np.asarray(orientation_xyzw, dtype=float)))
+                                  yaw_of(np.asarray(orientation_xyzw, dtype=float)))

@@ -293,9 +293,10 @@ class CentroidalMPC:
         return self._prep.time
 
     def _prepared_tick(self, x0, t, schedule, measurement, sqp_iterations):
-        """(params, X, U, stage bounds, blocks, prepared reductions, preparation time) of
-        a tick that uses the preparation, or None (then it is solved in full). Its
-        references are those of the prepared time, which is t to within ``TIME_TOL``."""
+        """(params, X, U, stage bounds, blocks, prepared reductions, preparation time,
+        stages redone) of a tick that uses the preparation, or None (then it is solved in
+        full). Its references are those of the prepared time, which is t to within
+        ``TIME_TOL``."""
         prep, self._prep = self._prep, None
         if prep is None or not prep.matches(t, sqp_iterations):
             return None
@@ -322,20 +323,18 @@ class CentroidalMPC:
         else:  # (the unchanged stages come out as prepared)
             blocks, _ = self.linearization.horizon(X, prep.U, params)
         parts = {key: part.without(redo) for key, part in prep.reductions.items()}
-        self._redone = int(redo.sum())
-        return params, X, prep.U, stage_bounds, blocks, parts, prep.time
+        return params, X, prep.U, stage_bounds, blocks, parts, prep.time, int(redo.sum())
 
     def _solve(self, x0, t, schedule, command, sqp_iterations, start):
         projection = 0.0
         if self.config.soft_constraints:
             x0, projection = self._projected(x0)
         measurement = self._measurement(x0)
-        self._redone = 0
         prepared = self._prepared_tick(x0, t, schedule, measurement, sqp_iterations)
         parts: dict = {}
-        prepare_time = 0.0
+        prepare_time, redone = 0.0, 0
         if prepared is not None:
-            params, X, U, stage_bounds, blocks, parts, prepare_time = prepared
+            params, X, U, stage_bounds, blocks, parts, prepare_time, redone = prepared
         else:
             params = self.references.update(t, schedule, command, *measurement)
             X, U = self._warm_start(x0, t, params)
@@ -381,7 +380,7 @@ class CentroidalMPC:
         result = self.assembler.result(t, X, U, params, stage_bounds, iterations, start,
                                        footholds)
         result.extras.update(timing, qp_accepted=sol.accepted, prepared=prepared is not None,
-                             prepare_time=prepare_time, redone_stages=self._redone)
+                             prepare_time=prepare_time, redone_stages=redone)
         if sol.accepted:
             result.status = f"ok: last iterate accepted ({sol.status.split(' (')[0]})"
         result.slack, result.projection = sol.slack, projection
