@@ -166,6 +166,19 @@ def _library() -> dict[str, Scenario]:
     for v in (0.22, 0.25, 0.3, 0.35, 0.4):
         out.append(_walk(f"walk_fwd_{v:g}", (v, 0.0, 0.0),
                          command_filter={"max_forward_speed": v}))
+    # Issue 13's speed targets (20 s; the filter's limits raised to the request).
+    fast = {"max_forward_speed": 0.35, "max_backward_speed": 0.2, "max_lateral_speed": 0.15,
+            "max_yaw_rate": 1.0}
+    out += [_walk(name, command, command_filter=fast) for name, command in (
+        ("walk_back_0.2", (-0.2, 0.0, 0.0)),
+        ("walk_left_0.15", (0.0, 0.15, 0.0)),
+        ("walk_right_0.15", (0.0, -0.15, 0.0)),
+        ("turn_spot_left_1.0", (0.0, 0.0, 1.0)),
+        ("turn_spot_right_1.0", (0.0, 0.0, -1.0)),
+        ("walk_fwd_turn_left", (0.25, 0.0, 0.5)),
+        ("walk_fwd_turn_right", (0.25, 0.0, -0.5)),
+        ("walk_fwd_left", (0.25, 0.1, 0.0)),
+        ("walk_fwd_right", (0.25, -0.1, 0.0)))]
     return {s.name: s for s in out}
 
 
