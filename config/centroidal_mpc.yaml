@@ -70,7 +70,7 @@ centroidal_mpc:
     # the CoM reference is kept within this of the estimate [m]
     com_reference_slack: 0.03
     # planned joint speeds stay within this fraction of the URDF limits (headroom for the low level's feedback) [dimensionless]
-    joint_velocity_fraction: 1.0
+    joint_velocity_fraction: 0.8
     # exact L1 slacks on the rows a measured state can violate (see slack_stages) and the estimate's joint angles projected into their limits (False: the seed's hard QP; True cut failed ticks 5-40x but 1-2 of 5 walks at 0.3 m/s fell, docs/mpc.md)
     soft_constraints: false
     # with soft_constraints: solve the seed's hard QP first and the slacked QP only when it fails (a slacked QP takes ~5 more interior-point iterations even where its slacks stay zero)
@@ -108,11 +108,13 @@ centroidal_mpc:
     # time constant of the CoM reference's move to the sole corners' centre when standing on both soles [s]
     com_relax_time: 0.3
     # a foothold lies at most this far ahead of or behind the stance sole (its heading frame) [m]
-    max_step_length: 0.12
+    max_step_length: 0.16
     # a foothold keeps at least this fraction of the stance width from the stance sole, sideways [dimensionless]
     min_width_fraction: 1.0
     # a foothold lies at most this much wider than the stance width from the stance sole [m]
-    max_extra_width: 0.08
+    max_extra_width: 0.15
+    # walking sideways, this fraction of the trailing sole's lateral v_y T_swing / 2 foothold term is moved to the leading sole (the trailing one cannot close in past the stance width) [dimensionless]
+    side_step_lead: 1.0
     # a foothold's yaw stays within this of the stance sole's [rad]
     max_foot_yaw: 0.4
     # added to the niceness the node inherits, as nice -n does (lower runs first when the CPU is contended; negative needs root or CAP_SYS_NICE, else a warning and the inherited one)

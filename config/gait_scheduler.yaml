@@ -3,14 +3,14 @@
 # are checked at start. control_period, horizon_nodes, horizon_dt: config/stack_timing.yaml.
 gait_scheduler:
   ros__parameters:
-    # largest forward speed vx (the fastest walk without a fall on five start phases on the shipped nao profile, docs/simulator.md) [m/s]
-    max_forward_speed: 0.2
+    # largest forward speed vx (the fastest walk without a fall on five start phases on the shipped nao profile, docs/walking.md) [m/s]
+    max_forward_speed: 0.3
     # largest backward speed -vx [m/s]
-    max_backward_speed: 0.15
+    max_backward_speed: 0.2
     # largest sideways speed |vy| [m/s]
-    max_lateral_speed: 0.1
+    max_lateral_speed: 0.15
     # largest turning rate |wz| [rad/s]
-    max_yaw_rate: 0.5
+    max_yaw_rate: 1.0
     # acceleration limit of vx and vy when speeding up (0.2: 1 s ramp to 0.2 m/s) [m/s^2]
     max_linear_acceleration: 0.2
     # acceleration limit of vx and vy when slowing down [m/s^2]
@@ -20,9 +20,9 @@ gait_scheduler:
     # a request older than this is replaced by zero (the publisher died or went quiet; 0 disables). 1 s outlasts a keyboard's auto-repeat delay (X.Org: 660 ms), so a key held in teleop_twist_keyboard, which publishes only on key presses, drives without a stutter [s]
     command_timeout: 1.0
     # single-support (swing) duration of a step [s]
-    swing_duration: 0.3
+    swing_duration: 0.35
     # double support between two swings [s]
-    double_support_duration: 0.1
+    double_support_duration: 0.05
     # double support that shifts the weight before the first swing of a start [s]
     start_double_support_duration: 0.3
     # apex height of the swing sole above the floor [m]

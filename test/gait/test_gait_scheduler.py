@@ -25,8 +25,13 @@ def command(vx=0.0, vy=0.0, wz=0.0):
     return FilteredCommand(target, target)
 
 
+# The timing these tests' hand-computed phase times are written for (the defaults are
+# tuned for walking speed, docs/walking.md; the mechanics do not depend on them).
+TIMING = {"swing_duration": 0.3, "double_support_duration": 0.1}
+
+
 def make(**overrides):
-    return GaitScheduler(GaitParams(**overrides))
+    return GaitScheduler(GaitParams(**{**TIMING, **overrides}))
 
 
 def run(sched, t0, t1, cmd, measured=None, dt=DT):
@@ -194,8 +199,8 @@ def test_step_in_place_walks_at_zero_command():
 def test_filter_and_scheduler_together_clamp_and_ramp():
     filt = VelocityCommandFilter()
     sched = make()
-    for t in np.arange(0.0, 2.0, DT):
-        filt.request(0.5, 0.0, 1.0, float(t))   # teleop_twist_keyboard's defaults, held
+    for t in np.arange(0.0, 2.5, DT):
+        filt.request(0.5, 0.0, 1.5, float(t))   # beyond the limits, held
         out = filt.step(float(t))
         sched.step(GaitObservation(out), float(t))
     limits = CommandFilterParams()
@@ -249,7 +254,7 @@ def test_touchdown_history_is_bounded():
 def test_each_horizon_node_is_the_scalar_profile_of_its_phase():
     """The horizon's swing nodes, evaluated per swing at once, equal a node-by-node
     evaluation of the phase each node falls in (late swings included)."""
-    params = GaitParams(touchdown_speed=0.1, max_swing_extension=0.06)
+    params = GaitParams(touchdown_speed=0.1, max_swing_extension=0.06, **TIMING)
     sched = GaitScheduler(params)
     profile = SwingProfile(params.swing_height, params.swing_duration,
                            params.touchdown_speed)

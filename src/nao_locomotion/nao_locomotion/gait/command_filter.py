@@ -30,12 +30,12 @@ from nao_locomotion.parameters import param
 class CommandFilterParams:
     """Velocity limits, acceleration limits and the request timeout of the filter."""
 
-    max_forward_speed: float = param(0.2, "m/s", "largest forward speed vx (the fastest "
+    max_forward_speed: float = param(0.3, "m/s", "largest forward speed vx (the fastest "
                                      "walk without a fall on five start phases on the "
-                                     "shipped nao profile, docs/simulator.md)", 0.0, 1.0)
-    max_backward_speed: float = param(0.15, "m/s", "largest backward speed -vx", 0.0, 1.0)
-    max_lateral_speed: float = param(0.1, "m/s", "largest sideways speed |vy|", 0.0, 1.0)
-    max_yaw_rate: float = param(0.5, "rad/s", "largest turning rate |wz|", 0.0, 3.0)
+                                     "shipped nao profile, docs/walking.md)", 0.0, 1.0)
+    max_backward_speed: float = param(0.2, "m/s", "largest backward speed -vx", 0.0, 1.0)
+    max_lateral_speed: float = param(0.15, "m/s", "largest sideways speed |vy|", 0.0, 1.0)
+    max_yaw_rate: float = param(1.0, "rad/s", "largest turning rate |wz|", 0.0, 3.0)
     max_linear_acceleration: float = param(0.2, "m/s^2", "acceleration limit of vx and vy "
                                            "when speeding up (0.2: 1 s ramp to 0.2 m/s)",
                                            0.01, 10.0)

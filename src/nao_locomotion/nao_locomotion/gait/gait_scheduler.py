@@ -51,9 +51,9 @@ TOUCHDOWN_HISTORY = 8
 class GaitParams:
     """Gait timing, swing shape, touchdown rules and the horizon of the schedules."""
 
-    swing_duration: float = param(0.3, "s", "single-support (swing) duration of a step",
+    swing_duration: float = param(0.35, "s", "single-support (swing) duration of a step",
                                   0.1, 2.0)
-    double_support_duration: float = param(0.1, "s", "double support between two swings",
+    double_support_duration: float = param(0.05, "s", "double support between two swings",
                                            0.02, 2.0)
     start_double_support_duration: float = param(
         0.3, "s", "double support that shifts the weight before the first swing of a start",

@@ -80,7 +80,7 @@ class MpcConfig:
                                 0.0, 3.0)
     com_reference_slack: float = param(0.03, "m", "the CoM reference is kept within this of the "
                                        "estimate", 0.0, 1.0)
-    joint_velocity_fraction: float = param(1.0, ONE, "planned joint speeds stay within this "
+    joint_velocity_fraction: float = param(0.8, ONE, "planned joint speeds stay within this "
                                            "fraction of the URDF limits (headroom for the low "
                                            "level's feedback)", 0.1, 1.0)
     # Slacks and QP settings of the failure handling (issue 14, docs/mpc.md).
@@ -131,11 +131,15 @@ class MpcConfig:
                                        "the estimate", 0.0, 3.2)
     com_relax_time: float = param(0.3, "s", "time constant of the CoM reference's move to the "
                                   "sole corners' centre when standing on both soles", 0.001, 10.0)
-    max_step_length: float = param(0.12, "m", "a foothold lies at most this far ahead of or "
+    max_step_length: float = param(0.16, "m", "a foothold lies at most this far ahead of or "
                                    "behind the stance sole (its heading frame)", 0.0, 0.3)
     min_width_fraction: float = param(1.0, ONE, "a foothold keeps at least this fraction of the "
                                       "stance width from the stance sole, sideways", 0.0, 3.0)
-    max_extra_width: float = param(0.08, "m", "a foothold lies at most this much wider than the "
+    max_extra_width: float = param(0.15, "m", "a foothold lies at most this much wider than the "
                                    "stance width from the stance sole", 0.0, 0.3)
+    side_step_lead: float = param(1.0, ONE, "walking sideways, this fraction of the trailing "
+                                  "sole's lateral v_y T_swing / 2 foothold term is moved to the "
+                                  "leading sole (the trailing one cannot close in past the "
+                                  "stance width)", 0.0, 2.0)
     max_foot_yaw: float = param(0.4, "rad", "a foothold's yaw stays within this of the stance "
                                 "sole's", 0.0, 1.6)

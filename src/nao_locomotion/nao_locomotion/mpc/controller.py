@@ -118,7 +118,8 @@ class CentroidalMPC:
             max_step_length=cfg.max_step_length, min_width_fraction=cfg.min_width_fraction,
             max_extra_width=cfg.max_extra_width, max_foot_yaw=cfg.max_foot_yaw,
             z_gain=cfg.swing_z_gain, tilt_gain=cfg.swing_tilt_gain,
-            node0_height=cfg.node0_height_correction, node0_tilt=cfg.node0_tilt_correction)
+            node0_height=cfg.node0_height_correction, node0_tilt=cfg.node0_tilt_correction,
+            side_step_lead=cfg.side_step_lead)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -85,12 +85,12 @@ class ReferenceGenerator:
         toe_length: sole origin to toe (m).
         foothold_window, capture_gain, slack (m), yaw_slack (rad), relax_time (s),
         max_step_length (m), min_width_fraction, max_extra_width (m), max_foot_yaw (rad),
-        z_gain, tilt_gain (1/s), node0_height (m/s), node0_tilt (rad/s):
+        z_gain, tilt_gain (1/s), node0_height (m/s), node0_tilt (rad/s), side_step_lead:
             the MpcConfig fields ``foothold_window``, ``capture_gain``,
             ``com_reference_slack``, ``yaw_reference_slack``, ``com_relax_time``,
             ``max_step_length``, ``min_width_fraction``, ``max_extra_width``,
             ``max_foot_yaw``, ``swing_z_gain``, ``swing_tilt_gain``,
-            ``node0_height_correction``, ``node0_tilt_correction``.
+            ``node0_height_correction``, ``node0_tilt_correction``, ``side_step_lead``.
     """
 
     mass: float
@@ -112,6 +112,7 @@ class ReferenceGenerator:
     tilt_gain: float = 0.0
     node0_height: float = np.inf
     node0_tilt: float = np.inf
+    side_step_lead: float = 0.0
     state: ReferenceState | None = None
 
     def reset(self):
@@ -222,7 +223,13 @@ class ReferenceGenerator:
         end = touchdown if touchdown is not None else n1
         rate = np.diff(progress[start:start + 2]).item() if end - start > 1 else 0.0
         t_swing = dt / rate if rate > 1e-6 else FALLBACK_SWING_TIME
-        target = (com_path[td] + _rot_z(yaws[td]) @ self.sole_offsets[foot]
+        heading = _rot_z(yaws[td])
+        # Sideways the trailing sole cannot close in past the stance width: the leading
+        # sole takes side_step_lead of its share of v_y T_swing / 2 as well.
+        side = 1.0 if foot == 0 else -1.0
+        v_side = float((heading.T @ v_world[td])[1])
+        lead = self.side_step_lead * np.sign(side * v_side) * v_side * t_swing / 2
+        target = (com_path[td] + heading @ (self.sole_offsets[foot] + np.array([0.0, lead]))
                   + v_world[td] * t_swing / 2 + capture)
         target, yaw_td = self._reachable(foot, target, float(yaws[td]), other)
         window = [j for j in range(start, td) if progress[j] >= self.foothold_window]
