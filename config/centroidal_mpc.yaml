@@ -70,7 +70,7 @@ centroidal_mpc:
     # the CoM reference is kept within this of the estimate [m]
     com_reference_slack: 0.03
     # planned joint speeds stay within this fraction of the URDF limits (headroom for the low level's feedback) [dimensionless]
-    joint_velocity_fraction: 0.9
+    joint_velocity_fraction: 1.0
     # exact L1 slacks on the rows a measured state can violate (see slack_stages) and the estimate's joint angles projected into their limits (False: the seed's hard QP; True cut failed ticks 5-40x but 1-2 of 5 walks at 0.3 m/s fell, docs/mpc.md)
     soft_constraints: false
     # with soft_constraints: solve the seed's hard QP first and the slacked QP only when it fails (a slacked QP takes ~5 more interior-point iterations even where its slacks stay zero)

@@ -80,7 +80,7 @@ class MpcConfig:
                                 0.0, 3.0)
     com_reference_slack: float = param(0.03, "m", "the CoM reference is kept within this of the "
                                        "estimate", 0.0, 1.0)
-    joint_velocity_fraction: float = param(0.9, ONE, "planned joint speeds stay within this "
+    joint_velocity_fraction: float = param(1.0, ONE, "planned joint speeds stay within this "
                                            "fraction of the URDF limits (headroom for the low "
                                            "level's feedback)", 0.1, 1.0)
     # Slacks and QP settings of the failure handling (issue 14, docs/mpc.md).
