@@ -10,7 +10,7 @@ gait_scheduler:
     # largest sideways speed |vy| [m/s]
     max_lateral_speed: 0.15
     # largest turning rate |wz| [rad/s]
-    max_yaw_rate: 1.0
+    max_yaw_rate: 0.5
     # acceleration limit of vx and vy when speeding up (0.2: 1 s ramp to 0.2 m/s) [m/s^2]
     max_linear_acceleration: 0.2
     # acceleration limit of vx and vy when slowing down [m/s^2]

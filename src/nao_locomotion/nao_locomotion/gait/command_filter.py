@@ -35,7 +35,7 @@ class CommandFilterParams:
                                      "shipped nao profile, docs/walking.md)", 0.0, 1.0)
     max_backward_speed: float = param(0.2, "m/s", "largest backward speed -vx", 0.0, 1.0)
     max_lateral_speed: float = param(0.15, "m/s", "largest sideways speed |vy|", 0.0, 1.0)
-    max_yaw_rate: float = param(1.0, "rad/s", "largest turning rate |wz|", 0.0, 3.0)
+    max_yaw_rate: float = param(0.5, "rad/s", "largest turning rate |wz|", 0.0, 3.0)
     max_linear_acceleration: float = param(0.2, "m/s^2", "acceleration limit of vx and vy "
                                            "when speeding up (0.2: 1 s ramp to 0.2 m/s)",
                                            0.01, 10.0)
