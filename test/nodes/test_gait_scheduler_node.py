@@ -23,9 +23,9 @@ from nao_ros_common.conversions import (
 
 pytestmark = pytest.mark.integration
 PARAMS = ("--ros-args", "--params-file", str(CONFIG_DIR / "gait_scheduler.yaml"))
-#: the forward speed limit the node loads from its YAML
-FORWARD_LIMIT = load_yaml(CONFIG_DIR / "gait_scheduler.yaml", "gait_scheduler")[
-    "max_forward_speed"]
+#: the parameters the node loads from its YAML (limits, gait timing)
+CONFIG = load_yaml(CONFIG_DIR / "gait_scheduler.yaml", "gait_scheduler")
+FORWARD_LIMIT = CONFIG["max_forward_speed"]
 
 
 @pytest.fixture
@@ -91,7 +91,9 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
     assert filtered(probe) == pytest.approx((FORWARD_LIMIT, 0.0, 0.5))
     assert wait_for(lambda: "refused non-finite velocity request" in node.output(), 5.0)
     cmd.publish(twist(-1e9, 1e9, -1e9))
-    assert wait_for(lambda: filtered(probe) == pytest.approx((-0.15, 0.1, -0.5)), 10.0), \
+    limits = (-CONFIG["max_backward_speed"], CONFIG["max_lateral_speed"],
+              -CONFIG["max_yaw_rate"])
+    assert wait_for(lambda: filtered(probe) == pytest.approx(limits), 10.0), \
         filtered(probe)
     cmd.publish(twist())
     assert wait_for(lambda: filtered(probe) == (0.0, 0.0, 0.0), 10.0)
@@ -153,9 +155,14 @@ def swing_lengths(probe, foot):
     return lengths
 
 
+SWING = CONFIG["swing_duration"]
+
+
 @pytest.mark.parametrize(("measured", "expected"), [
-    ([1.0, 1.0], 0.18),    # always loaded: touchdown at touchdown_min_progress 0.6
-    ([0.0, 0.0], 0.35),    # never loaded: nominal 0.3 s + max_swing_extension 0.05 s
+    # always loaded: touchdown at touchdown_min_progress
+    ([1.0, 1.0], CONFIG["touchdown_min_progress"] * SWING),
+    # never loaded: nominal swing + max_swing_extension
+    ([0.0, 0.0], SWING + CONFIG["max_swing_extension"]),
 ])
 def test_measured_contact_ends_swings_early_or_late(start_node, probe, measured, expected):
     node = start_node("nao_mpc_ros", "gait_scheduler", *PARAMS, "-p", "use_sim_time:=true",
@@ -180,8 +187,8 @@ def test_measured_contact_ends_swings_early_or_late(start_node, probe, measured,
     np.testing.assert_allclose(lengths, expected, atol=0.045)
     progress = np.concatenate([node0(probe, f)[2] for f in (0, 1)])
     swinging = np.concatenate([node0(probe, f)[1] for f in (0, 1)]) == 0.0
-    if expected < 0.3:   # ended early: never past touchdown_min_progress plus one tick
-        assert progress.max() < 0.6 + 0.02 / 0.3 + 1e-9
+    if expected < SWING:   # ended early: never past touchdown_min_progress plus one tick
+        assert progress.max() < CONFIG["touchdown_min_progress"] + 0.02 / SWING + 1e-9
     else:                # waited at progress 1 past the nominal touchdown
         assert np.sum(swinging & (progress == 1.0)) >= len(lengths)
     assert node.alive()
