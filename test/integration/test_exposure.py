@@ -19,6 +19,7 @@ import os
 import pathlib
 import subprocess
 import sys
+import time
 
 import pytest
 from conftest import wait_for
@@ -33,6 +34,7 @@ PROBE = pathlib.Path(__file__).with_name("exposure_probe.py")
 WORKSPACE = pathlib.Path(__file__).resolve().parents[2]
 ROBOT_ADDR, OUTSIDE_ADDR = "10.78.0.1", "10.78.0.2"
 PROBE_SECONDS = 12.0
+NODE_AGE = 2.0  #: s between the node's start and the probes'
 #: Intruder results of a control case that found nothing (then the default is not judged).
 CONTROL_BLIND: list[dict] = []
 
@@ -60,9 +62,12 @@ def test_an_outside_host_cannot_see_or_command_the_stack(tmp_path, stack_range):
         hosts.connect(Link(robot, "veth-r", ROBOT_ADDR, outside, "veth-o", OUTSIDE_ADDR))
         log = open(tmp_path / "gait_scheduler.log", "wb")  # noqa: SIM115
         gait = hosts.popen(robot, gait_scheduler_argv(), stack_env, stdout=log, stderr=log)
-        # The probes start once the node runs: their 12 s are all discovery time.
+        # The probes start once the node runs, and NODE_AGE later: an intruder that
+        # starts within 0.3 s of the node's start never discovered a SUBNET node
+        # (measured: 4 of 4 runs, even over 30 s; from 0.6 s on it always did).
         assert wait_for(lambda: "gait: swing" in (tmp_path / "gait_scheduler.log").read_text(),
                         60.0)
+        time.sleep(NODE_AGE)
         probes = {
             name: hosts.popen(ns, [sys.executable, str(PROBE), name, str(PROBE_SECONDS)], env,
                               private_shm=private, stdout=subprocess.PIPE,
