@@ -9,6 +9,7 @@ from nao_locomotion.loop.latency_compensation import velocity_of_momentum
 from nao_locomotion.model import load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
 from nao_locomotion.mpc.preparation import PER_STAGE_LIMIT
+from nao_locomotion.mpc.soft_constraints import SLACK_ACTIVE
 
 N, DT = 25, 0.02
 T = 3.0
@@ -127,3 +128,24 @@ def test_a_fresh_estimate_enters_through_stage_0_and_node_0_feedback(mpcs, obser
     assert abs(measured[0] - split_mpc.initial_state(observation)[0]) > 0.2
     gap = np.abs(split.momentum[:, 0] - full.momentum[:, 0])
     assert 1e-6 < gap.max() < 0.1, gap.max()
+
+
+def test_a_prepared_tick_whose_hard_qp_fails_answers_with_the_slacked_qp(mpcs, observation):
+    """Elastic: only the hard QP's stages are prepared; when the estimate makes it
+    infeasible (a knee at its limit, still moving outwards) the slacked QP is reduced in
+    full from the prepared tick's blocks and answers with a fresh plan."""
+    mpc = mpcs[0]
+    assert mpc.config.soft_constraints and mpc.config.elastic
+    mpc.reset()
+    plan = mpc.step(observation, T, single_step(T, N, DT, start=5, length=15), COMMAND)
+    estimate = predicted(mpc, plan, 1)
+    knee = mpc.joint_names.index("LKneePitch")
+    estimate.q[mpc.robot.q_index["LKneePitch"]] = mpc.ocp.joint_lower[knee]
+    estimate.v[mpc.robot.v_index["LKneePitch"]] = -1.0
+    assert mpc.prepare(T + DT) > 0.0
+    result = mpc.step(estimate, T + DT, single_step(T + DT, N, DT, start=4, length=15),
+                      COMMAND)
+    assert result.ok and result.extras["prepared"], result.status
+    assert result.slack > SLACK_ACTIVE and result.slack_rows  # the slacked QP's plan
+    assert np.all(result.joint_positions >= mpc.ocp.joint_lower - 1e-6)
+    assert np.all(result.joint_positions <= mpc.ocp.joint_upper + 1e-6)

@@ -281,8 +281,10 @@ class CentroidalMPC:
             stage_bounds = self.bounds.of_schedule(schedule)
             lg, ug, _, _, lu, uu = self.bounds.for_step(stage_bounds, X, U)
             stages = np.r_[False, np.ones(cfg.horizon_nodes - 1, bool), False]
-            reductions = {id(qp): qp.prepare(blocks, lu, uu, lg, ug, stages)
-                          for qp in self._qps()}
+            # Only the first QP's: elastic, the slacked one is needed on ~1 % of the ticks
+            # and is then reduced in full (preparing it too doubled the elimination).
+            first = self._qps()[0]
+            reductions = {id(first): first.prepare(blocks, lu, uu, lg, ug, stages)}
         except (RuntimeError, ValueError, np.linalg.LinAlgError):
             return time.perf_counter() - start  # the tick is then solved in full
         finally:
@@ -352,8 +354,7 @@ class CentroidalMPC:
             timing["linearize_time"] += time.perf_counter() - lin_start
             lg, ug, lx, ux, lu, uu = self.bounds.for_step(stage_bounds, X, U)
             for qp in self._qps():  # (elastic: the slacks only if needed)
-                sol = (qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug, parts[id(qp)])
-                       if parts else qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug))
+                sol = qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug, parts.get(id(qp)))
                 iterations += sol.iterations
                 timing["qp_time"] += sol.solve_time
                 timing["qp_total_time"] += sol.total_time
