@@ -71,20 +71,20 @@ centroidal_mpc:
     com_reference_slack: 0.03
     # planned joint speeds stay within this fraction of the URDF limits (headroom for the low level's feedback) [dimensionless]
     joint_velocity_fraction: 1.0
-    # exact L1 slacks on the rows a measured state can violate (see slack_stages) and the estimate's joint angles projected into their limits (False: the seed's hard QP; True cut failed ticks 5-40x but 1-2 of 5 walks at 0.3 m/s fell, docs/mpc.md)
-    soft_constraints: false
+    # exact L1 slacks on the rows a measured state can violate (see slack_stages) and the estimate's joint angles projected into their limits (False: the seed's hard QP, which failed 48 ticks per 10,000 on the nao profile, docs/mpc.md)
+    soft_constraints: true
     # with soft_constraints: solve the seed's hard QP first and the slacked QP only when it fails (a slacked QP takes ~5 more interior-point iterations even where its slacks stay zero)
     elastic: true
     # stages 0 … this − 1 have soft rows (sole velocity, joint velocity limits) and nodes 1 … this soft joint position limits; stage 0's sole rows are not eliminated [stages]
     slack_stages: 2
     # L1 weight of a stance sole's velocity row slack (per m/s or rad/s) [1/(m/s)]
-    slack_stance_velocity: 1.0e+04
+    slack_stance_velocity: 1.0e+06
     # L1 weight of a swing sole's height or orientation row slack (per m/s or rad/s) [1/(m/s)]
     slack_swing_velocity: 1.0e+03
     # L1 weight of a joint velocity limit's slack [1/(rad/s)]
-    slack_joint_velocity: 1.0e+03
+    slack_joint_velocity: 1.0e+04
     # L1 weight of a joint position limit's slack [1/rad]
-    slack_joint_position: 1.0e+04
+    slack_joint_position: 1.0e+06
     # a plan whose largest slack exceeds this is not sent: the tick fails (excessive_slack) and the previous plan is shifted [SI unit of the row]
     slack_limit: 0.5
     # an iterate HPIPM stops at (iteration cap, minimum step) is used when all its residuals are at most this (0: never) [SI units of each residual]

@@ -57,22 +57,33 @@ def sliding(mpc, speed=0.05):
 
 
 def test_sliding_stance_soles_get_a_fresh_plan_with_the_slack_reported(soft):
-    # Joint speeds limited to 10 %: the joints cannot stop a 5 cm/s slide in one node,
-    # as on the walking ticks that failed. The slacked QP on every tick (elastic = false):
-    # in double support the seed's QP drops node 0's joint speed limits and answers too.
+    # Joint speeds limited to 10 %: the joints cannot stop a 5 cm/s slide in one node
+    # within their limits, as on the walking ticks that failed. The slacked QP on every tick
+    # (elastic = false): in double support the seed's QP drops node 0's joint speed limits
+    # and answers too. A stance sole's stillness weighs more than joint speed
+    # (slack_stance_velocity > slack_joint_velocity): the plan holds both soles still and
+    # the joint speed limits give way.
     slow = CentroidalMPC(replace(soft.config, joint_velocity_fraction=0.1, elastic=False),
                          soft.robot, compile=False)  # (a new OCP: not compiled for one tick)
     q, v = sliding(slow)
     result = tick(slow, q, v, ContactSchedule.standing(0.0, DT, N))
     assert result.ok and result.status == "ok" and result.cause == ""
     assert result.t0 == 0.0
-    assert SLACK_ACTIVE < result.slack < 0.05
-    assert result.slack_rows and all(" stance_velocity " in r for r in result.slack_rows)
-    # The slack is the planned slip at node 0 (pinocchio), and the joint speed limits hold.
+    assert SLACK_ACTIVE < result.slack < slow.config.slack_limit
+    assert result.slack_rows and all(" joint_velocity " in r for r in result.slack_rows)
+    # The soles stay still at node 0 (pinocchio), and the slack is the largest excess of a
+    # planned joint speed over its limit.
     twists = planned_sole_twists(slow, result)
-    np.testing.assert_allclose(np.abs(twists).max(), result.slack, rtol=0.05)
-    limit = slow.ocp.joint_velocity
-    assert np.all(np.abs(result.joint_velocities[0]) <= limit + 1e-6)
+    assert np.abs(twists).max() < 1e-6
+    excess = np.abs(result.joint_velocities[0]) - slow.ocp.joint_velocity
+    np.testing.assert_allclose(excess.max(), result.slack, rtol=1e-3)
+    # The same state with the stance weight below the joint speed's: the soles slide.
+    cheap = CentroidalMPC(replace(slow.config, slack_stance_velocity=1e3), soft.robot,
+                          compile=False)
+    sliding_plan = tick(cheap, q, v, ContactSchedule.standing(0.0, DT, N))
+    assert sliding_plan.ok and all(" stance_velocity " in r for r in sliding_plan.slack_rows)
+    np.testing.assert_allclose(np.abs(planned_sole_twists(cheap, sliding_plan)).max(),
+                               sliding_plan.slack, rtol=0.05)
 
 
 @pytest.mark.parametrize("elastic", [True, False])

@@ -84,25 +84,25 @@ class MpcConfig:
                                            "fraction of the URDF limits (headroom for the low "
                                            "level's feedback)", 0.1, 1.0)
     # Slacks and QP settings of the failure handling (issue 14, docs/mpc.md).
-    soft_constraints: bool = param(False, "", "exact L1 slacks on the rows a measured state "
+    soft_constraints: bool = param(True, "", "exact L1 slacks on the rows a measured state "
                                    "can violate (see slack_stages) and the estimate's joint "
                                    "angles projected into their limits (False: the seed's hard "
-                                   "QP; True cut failed ticks 5-40x but 1-2 of 5 walks at 0.3 "
-                                   "m/s fell, docs/mpc.md)")
+                                   "QP, which failed 48 ticks per 10,000 on the nao profile, "
+                                   "docs/mpc.md)")
     elastic: bool = param(True, "", "with soft_constraints: solve the seed's hard QP first and "
                           "the slacked QP only when it fails (a slacked QP takes ~5 more "
                           "interior-point iterations even where its slacks stay zero)")
     slack_stages: int = param(2, "stages", "stages 0 … this − 1 have soft rows (sole velocity, "
                               "joint velocity limits) and nodes 1 … this soft joint position "
                               "limits; stage 0's sole rows are not eliminated", 1, 200)
-    slack_stance_velocity: float = param(1.0e4, "1/(m/s)", "L1 weight of a stance sole's "
+    slack_stance_velocity: float = param(1.0e6, "1/(m/s)", "L1 weight of a stance sole's "
                                          "velocity row slack (per m/s or rad/s)", 0.0, W_MAX)
     slack_swing_velocity: float = param(1.0e3, "1/(m/s)", "L1 weight of a swing sole's height "
                                         "or orientation row slack (per m/s or rad/s)",
                                         0.0, W_MAX)
-    slack_joint_velocity: float = param(1.0e3, "1/(rad/s)", "L1 weight of a joint velocity "
+    slack_joint_velocity: float = param(1.0e4, "1/(rad/s)", "L1 weight of a joint velocity "
                                         "limit's slack", 0.0, W_MAX)
-    slack_joint_position: float = param(1.0e4, "1/rad", "L1 weight of a joint position limit's "
+    slack_joint_position: float = param(1.0e6, "1/rad", "L1 weight of a joint position limit's "
                                         "slack", 0.0, W_MAX)
     slack_limit: float = param(0.5, "SI unit of the row", "a plan whose largest slack "
                                "exceeds this is not sent: the tick fails (excessive_slack) "
