@@ -181,8 +181,13 @@ def rotation_from_quaternion(q_xyzw: np.ndarray) -> np.ndarray:
 
 
 def quaternion_from_rotation(R: np.ndarray) -> np.ndarray:
-    """Quaternion (x, y, z, w) with w >= 0."""
-    q = np.array(pin.Quaternion(R).coeffs())
+    """Quaternion (x, y, z, w) with w >= 0.
+
+    ``R`` goes to pinocchio column-major: eigenpy 3.13 (pinocchio 4.1) copies a
+    row-major (numpy's default) matrix for ``Quaternion(R)`` and never frees the copy,
+    80 bytes per call (the state estimator's whole memory growth, issue 16).
+    """
+    q = np.array(pin.Quaternion(np.asfortranarray(R, dtype=float)).coeffs())
     return -q if q[3] < 0 else q
 
 
