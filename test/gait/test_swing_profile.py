@@ -50,7 +50,9 @@ def test_bad_arguments_are_refused():
 def test_an_array_of_progress_gives_the_values_of_each_scalar(touchdown_speed):
     prof = SwingProfile(0.03, 0.3, touchdown_speed)
     s = np.linspace(-0.2, 1.2, 141)
-    np.testing.assert_array_equal(prof.velocity_at(s),
-                                  [float(prof.velocity_at(float(x))) for x in s])
-    np.testing.assert_array_equal(prof.height_at(s),
-                                  [float(prof.height_at(float(x))) for x in s])
+    # To a few ulp: numpy's array arithmetic may take SIMD paths the scalar one does not
+    # (two heights differed by 1 ulp on one machine).
+    np.testing.assert_array_max_ulp(prof.velocity_at(s),
+                                    [float(prof.velocity_at(float(x))) for x in s], maxulp=4)
+    np.testing.assert_array_max_ulp(prof.height_at(s),
+                                    [float(prof.height_at(float(x))) for x in s], maxulp=4)
