@@ -63,8 +63,10 @@ class SlackPenalties:
     """L1 weights ρ of the slacks (cost per SI unit of violation).
 
     Ordered so that an infeasible node 0 gives up the swing sole's height first, then joint
-    speed limits, and a stance sole's stillness last (1 rad/s of joint speed moves a sole
-    by ≈ 0.2 m/s): plans that drag a stance sole made walking at 0.3 m/s fall.
+    speed limits, and a stance sole's stillness and the joint angle limits last (1 rad/s
+    of joint speed moves a sole by ≈ 0.2 m/s): plans that drag a stance sole made walking
+    at 0.3 m/s fall, and a joint angle weighted below a stance sole was planned 0.13 rad
+    past its limit.
 
     Attributes:
         stance_velocity: per m/s (and rad/s) of a stance sole's velocity row.
