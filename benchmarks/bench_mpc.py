@@ -16,7 +16,7 @@ limits bind — the ticks the node really solves. Both report failed ticks by ca
 with an active slack and the largest slack. Prints ONE JSON line. The QP alternatives
 are compared in ``bench_mpc_solvers.py``.
 
-``--compare-seed``: the slacked, elastic MPC (``SLACKS``) against the seed's hard QP (no
+``--compare-seed``: the default (issue 14's slacked, elastic MPC) against the seed's hard QP (no
 slacks, no accepted last iterates, unscaled forces) in the same process,
 alternating rounds of the model-plant (with the RTI plan's distance to the converged plan
 at 3 ticks) and closed-loop runs, with the ratios of their times (shared-machine noise
@@ -46,7 +46,6 @@ REFERENCE_TICKS = (40, 80, 120, 240, 360)
 DOUBLE, SWING, HEIGHT = 0.1, 0.3, 0.02
 CLOSED_LOOP_S = 5.0  #: sim seconds of the in-process closed-loop walk
 SEED_QP = {"soft_constraints": False, "qp_accept_tol": 0.0, "qp_force_scale": 1.0}
-SLACKS = {"soft_constraints": True, "qp_force_scale": 10.0}  #: issue 14's slacked, elastic QP
 #: the swing rows before issue 14's fix: node 0 asks the full height feedback, ω_x = ω_y = 0
 BEFORE = {"swing_tilt_gain": 0.0, "node0_height_correction": 10.0}
 
@@ -228,13 +227,13 @@ def closed_loop(duration=CLOSED_LOOP_S, command=(0.2, 0.0, 0.0), config=None):
 
 
 def compare_seed(rounds=2, configs=None):
-    """Two configurations alternating (default: the slacked, elastic MPC vs the seed's hard
-    QP); medians and the ratios of the first to the second."""
+    """Two configurations alternating (default: the default, slacked and elastic, vs the
+    seed's hard QP); medians and the ratios of the first to the second."""
     keys = ("median_ms", "p95_ms", "cpu_median_ms", "cpu_p95_ms", "qp_iterations_median",
             "rti_vs_converged_q_max_rad", "rti_vs_converged_force_max_N",
             "qp_iterations_p95", "qp_iterations_max", "failures", "failure_causes",
             "slack_ticks", "slack_max", "fresh_plan_violation_p99_max")
-    configs = configs or {"slacks": replace(MpcConfig(), **SLACKS),
+    configs = configs or {"default": MpcConfig(),
                           "seed_qp": replace(MpcConfig(), **SEED_QP)}
     first, second = configs
     out = {name: {"model_plant": [], "closed_loop_walk": []} for name in configs}
