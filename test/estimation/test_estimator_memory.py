@@ -1,16 +1,11 @@
 """The estimator's memory stays flat per sample, native allocations included (issue 16).
 
-tracemalloc sees only Python's allocations; a C++ extension that leaks (eigenpy's
-``Quaternion(R)`` of a row-major matrix lost 80 bytes per call) shows in the C heap, so
-this reads glibc's count of bytes in use (``mallinfo2``) around a pass of samples.
+glibc's count of heap bytes in use (``mallinfo2``, :mod:`heap_usage`) around a pass of
+samples: eigenpy's ``Quaternion(R)`` of a row-major matrix lost 80 bytes per call.
 """
 
-import ctypes
-import ctypes.util
-import gc
-
 import numpy as np
-import pytest
+from heap_usage import heap_in_use
 from scripted_walk import make_walk
 
 from nao_locomotion.estimation import (
@@ -21,26 +16,6 @@ from nao_locomotion.estimation import (
 
 #: B per sample: the heap may move a little between passes; the eigenpy leak was 80.
 GROWTH_LIMIT = 8.0
-
-
-class _MallInfo2(ctypes.Structure):
-    _fields_ = [(name, ctypes.c_size_t) for name in (
-        "arena", "ordblks", "smblks", "hblks", "hblkhd", "usmblks", "fsmblks",
-        "uordblks", "fordblks", "keepcost")]
-
-
-def _heap_in_use():
-    """Bytes malloc has handed out and not had back (small blocks + mmapped ones)."""
-    libc = ctypes.CDLL(ctypes.util.find_library("c"))
-    if not hasattr(libc, "mallinfo2"):
-        pytest.skip("needs glibc >= 2.33 (mallinfo2)")
-    libc.mallinfo2.restype = _MallInfo2
-
-    def in_use() -> int:
-        gc.collect()
-        info = libc.mallinfo2()
-        return info.uordblks + info.hblkhd
-    return in_use
 
 
 def test_quaternion_from_rotation_reads_either_memory_layout():
@@ -54,7 +29,7 @@ def test_quaternion_from_rotation_reads_either_memory_layout():
 
 
 def test_estimator_steps_do_not_grow_the_heap():
-    in_use = _heap_in_use()
+    in_use = heap_in_use()
     walk = make_walk(duration=2.0, speed=0.1)
     samples = [walk.observation(k) for k in range(walk.t.size)]
     period = float(walk.t[-1] - walk.t[0]) + float(walk.t[1] - walk.t[0])
