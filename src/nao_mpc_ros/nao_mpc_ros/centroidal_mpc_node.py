@@ -52,6 +52,7 @@ from nao_locomotion.model import CORNER_FRAMES, MOTOR_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig
 from nao_locomotion.parameters import Param, build, param, schema
 from nao_mpc_ros import mpc_messages
+from nao_mpc_ros.plan_encoding import PlanMessage
 from nao_ros_common import contact_schedule_msg, qos
 from nao_ros_common.conversions import (
     joint_state_maps,
@@ -110,7 +111,7 @@ class CentroidalMpcNode(Node):
         self._next_tick = -np.inf
         self.clock_lag = ClockLag()
         self._warn = LogThrottle(self.get_logger().warning, THROTTLE)
-        self._plan_message = mpc_messages.PlanMessage()
+        self._plan_message = PlanMessage()
         self._visualized = -np.inf
         self.pub_plan = self.create_publisher(JointTrajectory, "/mpc/joint_trajectory",
                                               qos.COMMAND)

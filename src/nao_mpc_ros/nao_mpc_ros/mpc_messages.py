@@ -1,4 +1,5 @@
-"""Messages the ``centroidal_mpc`` node publishes, built from one MPC result.
+"""Messages the ``centroidal_mpc`` node publishes, built from one MPC result (the plan
+itself: :mod:`nao_mpc_ros.plan_encoding`).
 
 Frames: plans on the plan's own timeline (``header.stamp`` = the state answered,
 ``time_from_start`` = the planned latency + k dt); sole wrenches in the sole frame,
@@ -8,62 +9,18 @@ MPC plans in.
 
 from __future__ import annotations
 
-from array import array
-
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point, PoseStamped, WrenchStamped
 from nav_msgs.msg import Path
-from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import Marker, MarkerArray
 
 from nao_locomotion.model import SOLE_FRAMES
-from nao_ros_common.conversions import fill_wrench, seconds_to_duration
+from nao_ros_common.conversions import fill_wrench
 
 #: Arrow length per newton of corner force (m/N).
 FORCE_SCALE = 0.005
-
-
-class PlanMessage:
-    """The plan's JointTrajectory, one object reused tick after tick.
-
-    Constructing 26 trajectory points per tick cost about 1 ms of Python (every
-    constructor validates its fields); here the points are made once and their arrays
-    assigned as ``array('d')``, which the generated setters take without conversion.
-    """
-
-    def __init__(self):
-        self.msg = JointTrajectory()
-        self._names: list[str] = []
-
-    def fill(self, stamp: Time, names, times: np.ndarray, positions: np.ndarray,
-             velocities: np.ndarray) -> JointTrajectory:
-        """Point k at ``times[k]`` (s from ``stamp``) with positions and velocities."""
-        msg = self.msg
-        msg.header.stamp = stamp
-        if list(names) != self._names:
-            self._names = list(names)
-            msg.joint_names = self._names
-        if len(msg.points) != len(times):
-            msg.points = [JointTrajectoryPoint() for _ in times]
-        for point, t, q, v in zip(msg.points, times, positions, velocities, strict=True):
-            point.positions = _doubles(q)
-            point.velocities = _doubles(v)
-            point.time_from_start = seconds_to_duration(float(t))
-        return msg
-
-
-def _doubles(values: np.ndarray) -> array:
-    out = array("d")
-    out.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
-    return out
-
-
-def joint_trajectory(stamp: Time, names, times: np.ndarray, positions: np.ndarray,
-                     velocities: np.ndarray) -> JointTrajectory:
-    """A new plan message (see :class:`PlanMessage`, which the node reuses)."""
-    return PlanMessage().fill(stamp, names, times, positions, velocities)
 
 
 def sole_wrenches(stamp: Time, wrenches: np.ndarray) -> list[WrenchStamped]:
