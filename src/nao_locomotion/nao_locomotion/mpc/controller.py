@@ -354,7 +354,9 @@ class CentroidalMPC:
             timing["linearize_time"] += time.perf_counter() - lin_start
             lg, ug, lx, ux, lu, uu = self.bounds.for_step(stage_bounds, X, U)
             for qp in self._qps():  # (elastic: the slacks only if needed)
-                sol = qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug, parts.get(id(qp)))
+                part = parts.get(id(qp))  # (the full QP takes no reduction)
+                sol = (qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug) if part is None
+                       else qp.solve_stages(blocks, lx, ux, lu, uu, lg, ug, part))
                 iterations += sol.iterations
                 timing["qp_time"] += sol.solve_time
                 timing["qp_total_time"] += sol.total_time
