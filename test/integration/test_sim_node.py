@@ -195,8 +195,9 @@ LISTENER = textwrap.dedent("""
         def count(msg, name=name):
             counts[name] += 1
         node.create_subscription(kind, name, count, profile)
+    # Until every topic came (or the timeout): the simulator may take long to start.
     end = time.monotonic() + float(sys.argv[1])
-    while time.monotonic() < end:
+    while time.monotonic() < end and not all(counts.values()):
         rclpy.spin_once(node, timeout_sec=0.05)
     print(json.dumps(counts))
 """)
@@ -204,7 +205,7 @@ LISTENER = textwrap.dedent("""
 
 @pytest.mark.parametrize("controller", [True], indirect=True)
 def test_lockstep_rates_clock_and_a_second_subscriber(start_node, controller, tmp_path):
-    listener = subprocess.Popen([sys.executable, "-c", LISTENER, "12"],
+    listener = subprocess.Popen([sys.executable, "-c", LISTENER, "90"],
                                 stdout=subprocess.PIPE, text=True)
     # The sim free-runs until it discovers the test's plan publisher; from the first
     # tick answered, answer 2 s of ticks; lockstep then holds the sim (timeout 30 s).
@@ -219,7 +220,7 @@ def test_lockstep_rates_clock_and_a_second_subscriber(start_node, controller, tm
         assert wait_for(lambda: all(len(controller.stamps(t)) and controller.stamps(t)[-1]
                                     >= end for t in SENSORS), 30.0)
     finally:
-        out, _ = listener.communicate(timeout=60)
+        out, _ = listener.communicate(timeout=120)
     assert sim.alive()
     assert not controller.violations, controller.violations[:5]
 
