@@ -12,39 +12,9 @@ too.
 
 from __future__ import annotations
 
-import struct
-
 import numpy as np
 
-#: CDR encapsulation header: plain CDR, little endian.
-_ENCAPSULATION = b"\x00\x01\x00\x00"
-
-
-def _pad(buf: bytearray, alignment: int) -> None:
-    # CDR aligns each primitive to its size, counted from the end of the 4-byte header.
-    buf.extend(b"\x00" * (-(len(buf) - 4) % alignment))
-
-
-def _uint(buf: bytearray, value: int) -> None:
-    _pad(buf, 4)
-    buf.extend(struct.pack("<I", value))
-
-
-def _string(buf: bytearray, text: str) -> None:
-    data = text.encode() + b"\x00"
-    _uint(buf, len(data))
-    buf.extend(data)
-
-
-def _doubles(buf: bytearray, count: int) -> int:
-    """A sequence of ``count`` float64 (zeros); returns the byte offset of the first.
-    An empty sequence is its count alone (no alignment for elements there are none of)."""
-    _uint(buf, count)
-    if count:
-        _pad(buf, 8)
-    start = len(buf)
-    buf.extend(bytes(8 * count))
-    return start
+from nao_locomotion.frames.cdr_write import ENCAPSULATION, float64_sequence, pad, string, uint32
 
 
 class PlanEncoder:
@@ -53,20 +23,20 @@ class PlanEncoder:
     def __init__(self, names, points: int):
         self.layout = (tuple(names), int(points))
         n = len(self.layout[0])
-        buf = bytearray(_ENCAPSULATION)
+        buf = bytearray(ENCAPSULATION)
         buf.extend(bytes(8))            # header.stamp: int32 sec, uint32 nanosec
-        _string(buf, "")                # header.frame_id
-        _uint(buf, n)
+        string(buf, "")                # header.frame_id
+        uint32(buf, n)
         for name in self.layout[0]:
-            _string(buf, name)
-        _uint(buf, points)
+            string(buf, name)
+        uint32(buf, points)
         positions, velocities, durations = [], [], []
         for _ in range(points):
-            positions.append(_doubles(buf, n))
-            velocities.append(_doubles(buf, n))
-            _doubles(buf, 0)            # accelerations
-            _doubles(buf, 0)            # effort
-            _pad(buf, 4)
+            positions.append(float64_sequence(buf, n))
+            velocities.append(float64_sequence(buf, n))
+            float64_sequence(buf, 0)            # accelerations
+            float64_sequence(buf, 0)            # effort
+            pad(buf, 4)
             durations.append(len(buf))  # time_from_start: int32 sec, uint32 nanosec
             buf.extend(bytes(8))
         self._template = bytes(buf)

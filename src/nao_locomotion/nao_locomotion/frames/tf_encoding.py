@@ -13,20 +13,7 @@ import struct
 
 import numpy as np
 
-#: CDR encapsulation header: plain CDR, little endian.
-_ENCAPSULATION = b"\x00\x01\x00\x00"
-
-
-def _pad(buf: bytearray, alignment: int) -> None:
-    # CDR aligns each primitive to its size, counted from the end of the 4-byte header.
-    buf.extend(b"\x00" * (-(len(buf) - 4) % alignment))
-
-
-def _string(buf: bytearray, text: str) -> None:
-    data = text.encode() + b"\x00"
-    _pad(buf, 4)
-    buf.extend(struct.pack("<I", len(data)))
-    buf.extend(data)
+from nao_locomotion.frames.cdr_write import ENCAPSULATION, pad, string, uint32
 
 
 class TfMessageEncoder:
@@ -38,16 +25,16 @@ class TfMessageEncoder:
 
     def __init__(self, edges: list[tuple[str, str]]):
         self.edges = tuple(edges)
-        buf = bytearray(_ENCAPSULATION)
-        buf.extend(struct.pack("<I", len(self.edges)))
+        buf = bytearray(ENCAPSULATION)
+        uint32(buf, len(self.edges))
         stamp_at, values_at = [], []
         for parent, child in self.edges:
-            _pad(buf, 4)
+            pad(buf, 4)
             stamp_at.append(len(buf))
             buf.extend(bytes(8))          # builtin_interfaces/Time: int32 sec, uint32 nanosec
-            _string(buf, parent)          # header.frame_id
-            _string(buf, child)           # child_frame_id
-            _pad(buf, 8)
+            string(buf, parent)           # header.frame_id
+            string(buf, child)            # child_frame_id
+            pad(buf, 8)
             values_at.append(len(buf))
             buf.extend(struct.pack("<7d", 0, 0, 0, 0, 0, 0, 1))
         self._template = buf

@@ -224,11 +224,12 @@ class ReferenceGenerator:
         rate = np.diff(progress[start:start + 2]).item() if end - start > 1 else 0.0
         t_swing = dt / rate if rate > 1e-6 else FALLBACK_SWING_TIME
         heading = _rot_z(yaws[td])
-        # Sideways the trailing sole cannot close in past the stance width: the leading
-        # sole takes side_step_lead of its share of v_y T_swing / 2 as well.
+        # Sideways the trailing sole cannot close in past the stance width: side_step_lead
+        # of the share |v_y| T_swing / 2 moves outwards on either sole (the leading one
+        # steps further, the trailing one closes in less).
         side = 1.0 if foot == 0 else -1.0
         v_side = float((heading.T @ v_world[td])[1])
-        lead = self.side_step_lead * np.sign(side * v_side) * v_side * t_swing / 2
+        lead = self.side_step_lead * side * abs(v_side) * t_swing / 2
         target = (com_path[td] + heading @ (self.sole_offsets[foot] + np.array([0.0, lead]))
                   + v_world[td] * t_swing / 2 + capture)
         target, yaw_td = self._reachable(foot, target, float(yaws[td]), other)
