@@ -9,8 +9,10 @@ gait_scheduler:
     max_backward_speed: 0.2
     # largest sideways speed |vy| [m/s]
     max_lateral_speed: 0.15
-    # largest turning rate |wz| [rad/s]
-    max_yaw_rate: 0.5
+    # largest turning rate |wz| (on the spot; combined with a speed the joint limit below holds) [rad/s]
+    max_yaw_rate: 1.0
+    # exponent p of the joint limit of combined requests: sum |c_i / limit_i|^p <= 1 (2: an ellipsoid; larger values approach the per-axis limits alone)
+    combined_limit_exponent: 2.0
     # acceleration limit of vx and vy when speeding up (0.2: 1 s ramp to 0.2 m/s) [m/s^2]
     max_linear_acceleration: 0.2
     # acceleration limit of vx and vy when slowing down [m/s^2]

@@ -175,10 +175,11 @@ class Run:
 def run_one(run: Run, dump: Path | None = None) -> dict:
     """The figures (one JSON-able row) of ``run``; its records saved to ``dump`` (npz).
     A run depends on nothing but ``run``, so it gives the same row in any process."""
-    scenario = SCENARIOS[run.name].with_seed(run.seed)
+    params = loop_params(list(run.settings), run.profile)
+    scenario = SCENARIOS[run.name].with_seed(run.seed, params.command_filter)
     if run.duration:
         scenario = scenario.shortened(run.duration)
-    figures, records = run_scenario(scenario, loop_params(list(run.settings), run.profile))
+    figures, records = run_scenario(scenario, params)
     if dump is not None:
         dump.mkdir(parents=True, exist_ok=True)
         fields = records[0].__dataclass_fields__

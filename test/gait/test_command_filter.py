@@ -1,6 +1,8 @@
-"""The velocity command filter: refusal of non-finite requests, clamping, ramps."""
+"""The velocity command filter: refusal of non-finite requests, the limits (per axis and
+combined), ramps."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -32,24 +34,96 @@ def test_non_finite_request_is_refused_and_previous_target_kept(params, bad):
     assert out.command.vx == pytest.approx(0.1)
 
 
-def test_teleop_twist_keyboard_defaults_and_huge_values_are_clamped(params):
+def surface_point(request, params):
+    """The point where the ray through ``request`` meets sum |c_i / l_i|^p = 1."""
+    c = np.asarray(request, dtype=float)
+    limits = np.where(c >= 0.0, [params.max_forward_speed, params.max_lateral_speed,
+                                 params.max_yaw_rate],
+                      [params.max_backward_speed, params.max_lateral_speed,
+                       params.max_yaw_rate])
+    p = params.combined_limit_exponent
+    return c / np.sum(np.abs(c / limits) ** p) ** (1.0 / p)
+
+
+def test_teleop_twist_keyboard_defaults_and_huge_values_are_scaled_along_their_direction(
+        params):
     filt = VelocityCommandFilter(params)
-    verdict = filt.request(0.5, 0.0, 1.0, 0.0)
-    assert verdict.accepted and verdict.clamped
+    verdict = filt.request(0.5, 0.0, 1.0, 0.0)   # teleop_twist_keyboard's forward-left key
+    assert verdict.accepted and verdict.clamped and "p = 2" in verdict.reason
     out = run(filt, 0.0, 5.0)
-    assert out.target.vx == params.max_forward_speed
-    assert out.target.wz == params.max_yaw_rate
+    target = (out.target.vx, out.target.vy, out.target.wz)
+    # On the ellipsoid, and the path's curvature (2 rad/m) kept.
+    assert (target[0] / params.max_forward_speed) ** 2 + (
+        target[2] / params.max_yaw_rate) ** 2 == pytest.approx(1.0)
+    assert target[1] == 0.0 and target[2] / target[0] == pytest.approx(2.0)
+    assert (out.command.vx, out.command.wz) == pytest.approx((target[0], target[2]))
     verdict = filt.request(-1e9, 1e9, -1e9, 5.0)
     assert verdict.clamped
     out = run(filt, 5.0, 10.0)
     assert (out.command.vx, out.command.vy, out.command.wz) == pytest.approx(
-        (-params.max_backward_speed, params.max_lateral_speed, -params.max_yaw_rate))
+        tuple(surface_point((-1.0, 1.0, -1.0), params)))
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_each_axis_alone_reaches_its_limit(params, axis):
+    limits = [(params.max_forward_speed, -params.max_backward_speed),
+              (params.max_lateral_speed, -params.max_lateral_speed),
+              (params.max_yaw_rate, -params.max_yaw_rate)][axis]
+    for limit in limits:
+        filt = VelocityCommandFilter(params)
+        at = np.zeros(3)
+        at[axis] = limit
+        assert not filt.request(*at, 0.0).clamped
+        beyond = at * 3.0
+        assert filt.request(*beyond, 0.0).clamped
+        assert filt.step(0.0).target.as_array() == pytest.approx(at)
+
+
+def test_combined_requests_within_the_joint_limit_pass_and_beyond_it_are_scaled(params):
+    filt = VelocityCommandFilter(params)
+    full = np.array([params.max_forward_speed, params.max_lateral_speed, params.max_yaw_rate])
+    inside = full * (0.6, 0.3, 0.4)   # 0.36 + 0.09 + 0.16 = 0.61
+    assert not filt.request(*inside, 0.0).clamped
+    assert filt.step(0.0).target.as_array() == pytest.approx(inside)
+    # Each component within its axis limit, together beyond (0.83^2 + 0.9^2 = 1.5).
+    beyond = full * (0.83, 0.0, 0.9)
+    assert filt.request(*beyond, 0.0).clamped
+    assert filt.step(0.0).target.as_array() == pytest.approx(surface_point(beyond, params))
+    # A large exponent approaches the per-axis limits: the largest component at its own.
+    box = VelocityCommandFilter(replace(params, combined_limit_exponent=100.0))
+    assert not box.request(*beyond, 0.0).clamped
+    box.request(*(full * (1.5, -0.5, 3.0)), 0.0)
+    assert box.step(0.0).target.as_array() == pytest.approx(full * (0.5, -1 / 6, 1.0),
+                                                            rel=0.01)
+
+
+def test_an_axis_with_a_zero_limit_is_dropped_not_the_whole_request():
+    filt = VelocityCommandFilter(CommandFilterParams(command_timeout=0.0,
+                                                     max_lateral_speed=0.0))
+    assert filt.request(0.1, 0.05, 0.0, 0.0).clamped
+    assert filt.step(0.0).target.as_array() == pytest.approx((0.1, 0.0, 0.0))
+
+
+def test_the_ramp_between_two_targets_stays_within_the_joint_limit():
+    # Yaw speeds up faster than vx slows down: ramped per axis, the command would pass
+    # (0.3, 0, 0.5), beyond the ellipsoid, on its way from full forward to full turn.
+    params = CommandFilterParams(command_timeout=0.0, max_yaw_acceleration=5.0)
+    filt = VelocityCommandFilter(params)
+    filt.request(params.max_forward_speed, 0.0, 0.0, 0.0)
+    run(filt, 0.0, 3.0)
+    filt.request(0.0, 0.0, params.max_yaw_rate, 3.0)
+    commands = np.array([filt.step(t).command.as_array() for t in np.arange(3.02, 5.0, 0.02)])
+    size = (commands[:, 0] / params.max_forward_speed) ** 2 + (
+        commands[:, 2] / params.max_yaw_rate) ** 2
+    assert size.max() <= 1.0 + 1e-9
+    assert commands[-1] == pytest.approx((0.0, 0.0, params.max_yaw_rate))
+    assert np.all(np.diff(commands[:, 0]) <= 1e-12)   # vx only slows down on the way
 
 
 def test_acceleration_and_deceleration_limits(params):
     filt = VelocityCommandFilter(params)
     filt.step(0.0)
-    filt.request(0.2, -0.1, 0.5, 0.0)
+    filt.request(0.2, -0.05, 0.2, 0.0)   # within the joint limit
     samples = [filt.step(t).command for t in np.arange(0.02, 3.0, 0.02)]
     vx = np.array([c.vx for c in samples])
     vy = np.array([c.vy for c in samples])
@@ -58,7 +132,7 @@ def test_acceleration_and_deceleration_limits(params):
     # A 1 s ramp to 0.2 m/s at 0.2 m/s^2: reached after 1 s, not before 0.98 s.
     reach = 0.02 * (1 + np.argmax(vx >= 0.2 - 1e-9))
     assert reach == pytest.approx(1.0, abs=0.021)
-    assert vy[-1] == pytest.approx(-0.1) and wz[-1] == pytest.approx(0.5)
+    assert vy[-1] == pytest.approx(-0.05) and wz[-1] == pytest.approx(0.2)
     filt.request(0.0, 0.0, 0.0, 3.0)
     stops = [filt.step(t).command.vx for t in np.arange(3.0, 4.0, 0.02)]
     drops = -np.diff(stops)

@@ -204,8 +204,10 @@ def test_filter_and_scheduler_together_clamp_and_ramp():
         out = filt.step(float(t))
         sched.step(GaitObservation(out), float(t))
     limits = CommandFilterParams()
-    assert out.command.vx == pytest.approx(limits.max_forward_speed)
-    assert out.command.wz == pytest.approx(limits.max_yaw_rate)
+    # Ramped onto the ellipsoid of the default limits, along the request's direction.
+    assert (out.command.vx / limits.max_forward_speed) ** 2 + (
+        out.command.wz / limits.max_yaw_rate) ** 2 == pytest.approx(1.0)
+    assert out.command.wz / out.command.vx == pytest.approx(3.0)
     assert sched.mode == "walking"
 
 

@@ -28,6 +28,20 @@ CONFIG = load_yaml(CONFIG_DIR / "gait_scheduler.yaml", "gait_scheduler")
 FORWARD_LIMIT = CONFIG["max_forward_speed"]
 
 
+def on_limit_surface(*request):
+    """Where the ray through ``request`` meets the filter's joint limit (its YAML's)."""
+    c = np.asarray(request, dtype=float)
+    limits = np.where(c >= 0.0, [CONFIG["max_forward_speed"], CONFIG["max_lateral_speed"],
+                                 CONFIG["max_yaw_rate"]],
+                      [CONFIG["max_backward_speed"], CONFIG["max_lateral_speed"],
+                       CONFIG["max_yaw_rate"]])
+    p = CONFIG["combined_limit_exponent"]
+    return tuple(c / np.sum(np.abs(c / limits) ** p) ** (1.0 / p))
+
+
+TELEOP = on_limit_surface(0.5, 0.0, 1.0)   # teleop_twist_keyboard's default speeds
+
+
 @pytest.fixture
 def probe():
     p = Probe("gait_probe")
@@ -72,8 +86,7 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
 
     assert wait_for(lambda: cmd.get_subscription_count() > 0, 10.0)
     cmd.publish(twist(0.5, 0.0, 1.0))   # teleop_twist_keyboard's default speeds
-    assert wait_for(lambda: filtered(probe) == pytest.approx((FORWARD_LIMIT, 0.0, 0.5)), 10.0), \
-        filtered(probe)
+    assert wait_for(lambda: filtered(probe) == pytest.approx(TELEOP), 10.0), filtered(probe)
     assert "clamped velocity request [0.5, 0.0, 1.0]" in node.output()
     # Walking: the horizon holds swings with the Bezier vz and progress in [0, 1] (0 at a
     # node on the lift-off instant; phases start on the 20 ms grid).
@@ -88,13 +101,11 @@ def test_schedule_encoding_clamping_and_bad_commands(start_node, probe):
     for bad in (twist(math.nan), twist(0.1, math.inf), twist(wz=-math.inf)):
         cmd.publish(bad)
     time.sleep(0.5)
-    assert filtered(probe) == pytest.approx((FORWARD_LIMIT, 0.0, 0.5))
+    assert filtered(probe) == pytest.approx(TELEOP)
     assert wait_for(lambda: "refused non-finite velocity request" in node.output(), 5.0)
     cmd.publish(twist(-1e9, 1e9, -1e9))
-    limits = (-CONFIG["max_backward_speed"], CONFIG["max_lateral_speed"],
-              -CONFIG["max_yaw_rate"])
-    assert wait_for(lambda: filtered(probe) == pytest.approx(limits), 10.0), \
-        filtered(probe)
+    assert wait_for(lambda: filtered(probe) == pytest.approx(on_limit_surface(-1, 1, -1)),
+                    10.0), filtered(probe)
     cmd.publish(twist())
     assert wait_for(lambda: filtered(probe) == (0.0, 0.0, 0.0), 10.0)
     # Stopped: after the last step both soles stay in stance over the whole horizon.

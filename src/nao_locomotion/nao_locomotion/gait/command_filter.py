@@ -1,10 +1,18 @@
 """The velocity command filter: what a `/cmd_vel` request becomes before the gait uses it.
 
 A request (vx, vy forward/left in m/s, wz yaw rate in rad/s, all in the torso's heading
-frame) is refused whole when any component is NaN or infinite, otherwise clamped
-component-wise to the robot's limits. The filtered command then moves toward the
-request at bounded acceleration (separate, usually larger, deceleration limits so a stop
-is quick), which gives the speed ramp the walk needs to start.
+frame) is refused whole when any component is NaN or infinite. Otherwise a request beyond
+the robot's limits is scaled down along its own direction, so the robot still goes where
+it was pointed (a path's curvature wz/vx is kept), onto the limit surface
+sum |c_i / l_i|^p = 1 of its components normalised by their axis limits (vx by the
+forward or the backward limit; an axis whose limit is 0 is dropped first). For p = 2 that
+is an ellipsoid; each axis alone still reaches its limit, but the swing leg's joint speed
+is shared by the step's length, width and turn, so full speed on two axes at once asks
+for more than the motors give (forward 0.25 m/s with 0.5 rad/s fell where each alone
+walks, docs/walking.md). A large p approaches per-axis clamping. The filtered command
+then moves toward the request at bounded acceleration (separate, usually larger,
+deceleration limits so a stop is quick), which gives the speed ramp the walk needs to
+start; a command that the per-axis ramps carry beyond the joint limit is scaled back.
 
 A request older than ``command_timeout`` is replaced by zero, so the robot stops when the
 process publishing ``/cmd_vel`` dies or goes quiet. The default, 1 s, is chosen for
@@ -35,7 +43,13 @@ class CommandFilterParams:
                                      "shipped nao profile, docs/walking.md)", 0.0, 1.0)
     max_backward_speed: float = param(0.2, "m/s", "largest backward speed -vx", 0.0, 1.0)
     max_lateral_speed: float = param(0.15, "m/s", "largest sideways speed |vy|", 0.0, 1.0)
-    max_yaw_rate: float = param(0.5, "rad/s", "largest turning rate |wz|", 0.0, 3.0)
+    max_yaw_rate: float = param(1.0, "rad/s", "largest turning rate |wz| (on the spot; "
+                                "combined with a speed the joint limit below holds)",
+                                0.0, 3.0)
+    combined_limit_exponent: float = param(2.0, "", "exponent p of the joint limit of "
+                                           "combined requests: sum |c_i / limit_i|^p <= 1 "
+                                           "(2: an ellipsoid; larger values approach the "
+                                           "per-axis limits alone)", 1.0, 100.0)
     max_linear_acceleration: float = param(0.2, "m/s^2", "acceleration limit of vx and vy "
                                            "when speeding up (0.2: 1 s ramp to 0.2 m/s)",
                                            0.01, 10.0)
@@ -132,17 +146,36 @@ class VelocityCommandFilter:
         if self.stopped:
             return RequestVerdict(False, False, f"ignored velocity request {raw.tolist()}: "
                                                 "stopped until resumed")
-        p = self.params
-        low = np.array([-p.max_backward_speed, -p.max_lateral_speed, -p.max_yaw_rate])
-        high = np.array([p.max_forward_speed, p.max_lateral_speed, p.max_yaw_rate])
-        clipped = np.clip(raw, low, high)
-        self._target = clipped
+        limited = self._within_limits(raw)
+        self._target = limited
         self._t_request = t
-        if np.array_equal(clipped, raw):
+        if np.array_equal(limited, raw):
             return RequestVerdict(True, False)
+        low, high = self._limits()
         return RequestVerdict(True, True, f"clamped velocity request {raw.tolist()} to "
-                                          f"{clipped.tolist()} (limits {low.tolist()}"
-                                          f"..{high.tolist()})")
+                                          f"{np.round(limited, 4).tolist()} (limits "
+                                          f"{low.tolist()}..{high.tolist()}, combined: "
+                                          "sum |c/limit|^p <= 1, p = "
+                                          f"{self.params.combined_limit_exponent:g})")
+
+    def _limits(self) -> tuple[np.ndarray, np.ndarray]:
+        p = self.params
+        return (np.array([-p.max_backward_speed, -p.max_lateral_speed, -p.max_yaw_rate]),
+                np.array([p.max_forward_speed, p.max_lateral_speed, p.max_yaw_rate]))
+
+    def _within_limits(self, command: np.ndarray) -> np.ndarray:
+        """``command`` scaled along its direction onto the limit surface if beyond it."""
+        low, high = self._limits()
+        limit = np.where(command >= 0.0, high, -low)
+        command = np.where(limit > 0.0, command, 0.0)
+        normalised = np.divide(np.abs(command), limit, out=np.zeros(3), where=limit > 0.0)
+        largest = float(normalised.max())
+        if largest <= 0.0:
+            return command
+        exponent = self.params.combined_limit_exponent
+        # Factored by the largest component: a huge request raised to p would overflow.
+        size = largest * float(np.sum((normalised / largest) ** exponent)) ** (1.0 / exponent)
+        return command if size <= 1.0 else command / size
 
     def step(self, t: float) -> FilteredCommand:
         """Advance the rate-limited command to time ``t`` (s) and return it.
@@ -163,7 +196,9 @@ class VelocityCommandFilter:
         lin_limit = np.where(speeding_up[:2] & same_sign[:2], p.max_linear_acceleration,
                              p.max_linear_deceleration)
         limit = np.append(lin_limit, p.max_yaw_acceleration) * dt
-        self._command = self._command + np.clip(delta, -limit, limit)
+        # Each axis ramps on its own, so between two targets within the joint limit the
+        # command can pass a corner beyond it (one axis still fast, the other already up).
+        self._command = self._within_limits(self._command + np.clip(delta, -limit, limit))
         return FilteredCommand(VelocityCommand(*map(float, self._command)),
                                VelocityCommand(*map(float, self._target)))
 

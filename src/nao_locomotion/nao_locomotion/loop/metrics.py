@@ -145,6 +145,16 @@ def push_excursion(records: Sequence[TickRecord], t_push: float) -> float:
     return 1e3 * float(np.max(np.linalg.norm(xy[after] - path, axis=1)))
 
 
+def steady_filtered_command(records: Sequence[TickRecord], window: tuple[float, float]
+                            ) -> tuple[float, float, float] | None:
+    """The command filter's output over ``window`` (s) when it holds still there (within
+    1e-6 m/s or rad/s), else None."""
+    commands = np.array([r.command for r in records if window[0] <= r.t <= window[1]])
+    if len(commands) == 0 or np.ptp(commands, axis=0).max() > 1e-6:
+        return None
+    return tuple(float(c) for c in commands[-1])  # type: ignore[return-value]
+
+
 def walking_figures(records: Sequence[TickRecord], window: tuple[float, float],
                     command: tuple[float, float, float] | None) -> dict[str, float]:
     """Mean heading-frame speed and turning rate over ``window`` vs ``command``."""

@@ -34,8 +34,9 @@ class Scenario:
         gait / command_filter: overrides of those parameter sets.
         offset: start phase (s) added to every segment and push time.
         seed: IMU noise seed.
-        draw: when set, :meth:`with_seed` draws the whole scenario from the seed
-            (``draw(seed)``) instead of shifting this one's start phase.
+        draw: when set, :meth:`with_seed` draws the whole scenario from the seed and the
+            command filter's limits of the run (``draw(seed, limits)``) instead of
+            shifting this one's start phase.
     """
 
     name: str
@@ -48,13 +49,14 @@ class Scenario:
     command_filter: dict = field(default_factory=dict)
     offset: float = 0.0
     seed: int = 0
-    draw: Callable[[int], Scenario] | None = None
+    draw: Callable[[int, CommandFilterParams], Scenario] | None = None
 
-    def with_seed(self, seed: int) -> Scenario:
+    def with_seed(self, seed: int, limits: CommandFilterParams | None = None) -> Scenario:
         """This scenario with IMU noise ``seed`` and a start phase drawn from it (or, with
-        ``draw``, the scenario drawn from it)."""
+        ``draw``, the scenario drawn from it within ``limits``, the defaults if None)."""
         if self.draw is not None:
-            return replace(self.draw(seed), seed=seed, draw=self.draw)
+            return replace(self.draw(seed, limits or CommandFilterParams()), seed=seed,
+                           draw=self.draw)
         offset = 0.0 if seed == 0 else float(np.random.default_rng(seed).uniform(0.0, 0.4))
         return replace(self, seed=seed, offset=offset)
 
@@ -107,11 +109,13 @@ def random_profile(seed: int, duration: float = 60.0, hold: float = 3.0) -> Scen
     return Scenario(f"random_{duration:g}s", duration, tuple(segments))
 
 
-def random_push_profile(seed: int, duration: float = 60.0) -> Scenario:
-    """Issue 13's seeded random profile: requests within the command filter's limits,
-    each held 2-4 s (a fifth of them zero), and 0.1 s torso pushes of up to 15 N in a
-    random horizontal direction every 3-6 s."""
-    limits = CommandFilterParams()
+def random_push_profile(seed: int, limits: CommandFilterParams,
+                        duration: float = 60.0) -> Scenario:
+    """Issue 13's seeded random profile: requests within the command filter's per-axis
+    ``limits`` (uniform in their box; the filter scales the combinations beyond its joint
+    limit), each held 2-4 s (a fifth of them zero), and 0.1 s torso pushes of up to 15 N
+    in a random horizontal direction every 3-6 s. The same seed draws the same random
+    numbers whatever the limits."""
     rng = np.random.default_rng(2000 + seed)
     segments: list[tuple[float, Command]] = []
     t = 0.0
@@ -160,7 +164,7 @@ def _library() -> dict[str, Scenario]:
                  steady=(3.0, 6.0), stop_at=6.0),
         random_profile(0),
         # --seeds 0 .. 19: twenty different profiles (issue 13's fall count).
-        replace(random_push_profile(0), draw=random_push_profile),
+        replace(random_push_profile(0, CommandFilterParams()), draw=random_push_profile),
     ]
     # Beyond the command filter's forward limit: the limit raised to the request.
     for v in (0.22, 0.25, 0.3, 0.35, 0.4):
@@ -179,6 +183,14 @@ def _library() -> dict[str, Scenario]:
         ("walk_fwd_turn_right", (0.25, 0.0, -0.5)),
         ("walk_fwd_left", (0.25, 0.1, 0.0)),
         ("walk_fwd_right", (0.25, -0.1, 0.0)))]
+    # teleop_twist_keyboard's diagonal keys at its default speeds (0.5 m/s, 1.0 rad/s),
+    # u / o and, holonomic, U / O: beyond the limits on two axes, so the command filter
+    # scales them onto its joint limit (the figures' ratios are to what it passes on).
+    out += [_walk(name, command) for name, command in (
+        ("teleop_fwd_turn_left", (0.5, 0.0, 1.0)),
+        ("teleop_fwd_turn_right", (0.5, 0.0, -1.0)),
+        ("teleop_fwd_left", (0.5, 0.5, 0.0)),
+        ("teleop_fwd_right", (0.5, -0.5, 0.0)))]
     return {s.name: s for s in out}
 
 
@@ -207,8 +219,12 @@ def evaluate(scenario: Scenario, records: list[TickRecord]) -> dict:
         start, end = scenario.steady
         window = (start + scenario.offset, end + scenario.offset)
         command = steady_command(scenario)
+        filtered = metrics.steady_filtered_command(records, window)
         out["command"] = command
-        out.update(metrics.walking_figures(records, window, command))
+        out["filtered_command"] = filtered
+        # Ratios to what the command filter passed on (the request, unless beyond limits).
+        out.update(metrics.walking_figures(records, window,
+                                           filtered if command is not None else None))
     if scenario.stop_at is not None:
         out["stop_time"] = metrics.stop_time(records, scenario.stop_at + scenario.offset)
     if scenario.pushes:
