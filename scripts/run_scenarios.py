@@ -30,10 +30,13 @@ real time).
 from __future__ import annotations
 
 import argparse
+import ctypes
 import fnmatch
 import json
 import math
 import multiprocessing
+import os
+import signal
 import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import ProcessPoolExecutor
@@ -45,6 +48,8 @@ import numpy as np
 from nao_locomotion.loop.overrides import loop_params
 from nao_locomotion.loop.scenarios import SCENARIOS, run_scenario
 from nao_locomotion.sim.profiles import PROFILES
+
+PR_SET_PDEATHSIG = 1  #: prctl option (linux/prctl.h)
 
 COLUMNS = ("scenario", "seed", "fell", "fall_time", "vx_mean", "vx_ratio", "vy_mean", "wz_mean",
            "width_mean_m", "slip_max_mm", "stop_time", "drift_fraction", "vel_rmse",
@@ -189,6 +194,16 @@ def run_one(run: Run, dump: Path | None = None) -> dict:
             **{k: _jsonable(v) for k, v in figures.items()}}
 
 
+def _die_with_the_sweep() -> None:
+    """Pool initializer: the worker gets SIGTERM when the sweep's process dies (Linux's
+    PR_SET_PDEATHSIG), so a sweep killed with ``kill`` leaves no runs computing on."""
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM) != 0:
+        raise OSError(ctypes.get_errno(), "prctl(PR_SET_PDEATHSIG) failed")
+    if os.getppid() == 1:  # the sweep died before the line above took effect
+        os._exit(1)
+
+
 def sweep(runs: list[Run], jobs: int = 1, dump: Path | None = None) -> Iterator[dict]:
     """The rows of ``runs`` in their order, computed in ``jobs`` processes (spawned: a
     worker shares no state with this one)."""
@@ -196,7 +211,8 @@ def sweep(runs: list[Run], jobs: int = 1, dump: Path | None = None) -> Iterator[
         yield from (run_one(r, dump) for r in runs)
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context,
+                             initializer=_die_with_the_sweep) as pool:
         yield from pool.map(run_one, runs, [dump] * len(runs))
 
 
