@@ -24,6 +24,9 @@ def test_each_seed_draws_its_own_reproducible_random_push_profile():
         assert np.abs(wz).max() <= limits.max_yaw_rate
         forces = np.array([np.hypot(fx, fy) for _, (fx, fy, _) in p.pushes])
         assert len(forces) >= 9 and forces.max() <= 15.0 + 0.01
+    # The same requests without the pushes.
+    alone = SCENARIOS["random_requests_60s"].with_seed(7)
+    assert alone.segments == profiles[7].segments and alone.pushes == ()
     # Other scenarios keep their profile and shift its start phase.
     walk = SCENARIOS["walk_fwd_0.2"].with_seed(3)
     assert walk.segments == SCENARIOS["walk_fwd_0.2"].segments and walk.offset > 0.0

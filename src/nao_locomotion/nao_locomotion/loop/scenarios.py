@@ -110,12 +110,12 @@ def random_profile(seed: int, duration: float = 60.0, hold: float = 3.0) -> Scen
 
 
 def random_push_profile(seed: int, limits: CommandFilterParams,
-                        duration: float = 60.0) -> Scenario:
+                        duration: float = 60.0, pushed: bool = True) -> Scenario:
     """Issue 13's seeded random profile: requests within the command filter's per-axis
     ``limits`` (uniform in their box; the filter scales the combinations beyond its joint
     limit), each held 2-4 s (a fifth of them zero), and 0.1 s torso pushes of up to 15 N
-    in a random horizontal direction every 3-6 s. The same seed draws the same random
-    numbers whatever the limits."""
+    in a random horizontal direction every 3-6 s (none when not ``pushed``: the same
+    requests alone). The same seed draws the same random numbers whatever the limits."""
     rng = np.random.default_rng(2000 + seed)
     segments: list[tuple[float, Command]] = []
     t = 0.0
@@ -134,7 +134,13 @@ def random_push_profile(seed: int, limits: CommandFilterParams,
         pushes.append((round(t, 3), (round(force * float(np.cos(heading)), 2),
                                      round(force * float(np.sin(heading)), 2), 0.0)))
         t += float(rng.uniform(3.0, 6.0))
+    if not pushed:
+        return Scenario(f"random_requests_{duration:g}s", duration, tuple(segments))
     return Scenario(f"random_push_{duration:g}s", duration, tuple(segments), tuple(pushes))
+
+
+def _random_requests(seed: int, limits: CommandFilterParams) -> Scenario:
+    return random_push_profile(seed, limits, pushed=False)
 
 
 def _library() -> dict[str, Scenario]:
@@ -165,6 +171,8 @@ def _library() -> dict[str, Scenario]:
         random_profile(0),
         # --seeds 0 .. 19: twenty different profiles (issue 13's fall count).
         replace(random_push_profile(0, CommandFilterParams()), draw=random_push_profile),
+        replace(random_push_profile(0, CommandFilterParams(), pushed=False),
+                draw=_random_requests),
     ]
     # Beyond the command filter's forward limit: the limit raised to the request.
     for v in (0.22, 0.25, 0.3, 0.35, 0.4):
