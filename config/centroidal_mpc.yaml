@@ -33,8 +33,8 @@ centroidal_mpc:
     swing_z_gain: 20.0
     # swing sole tilt feedback K_t in ω_x,y = K_t (n × e_z)_x,y, n the sole normal (0 = the spec's ω_x = ω_y = 0, which keeps the lift-off tilt to touchdown) [1/s]
     swing_tilt_gain: 10.0
-    # largest height correction K (z - z_ref) node 0 asks of a swing sole (its measured height; more made the QP infeasible within the joint speed limits) [m/s]
-    node0_height_correction: 0.05
+    # largest height correction K (z - z_ref) node 0 asks of a swing sole (its measured height; 0.05 left the sole off its reference and landing tilted, docs/mpc.md 'Flat landing') [m/s]
+    node0_height_correction: 0.2
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]
     node0_tilt_correction: 2.0
     # weight of the linear momentum to m times the command [(kg m/s)^-2]

@@ -14,11 +14,11 @@ from nao_locomotion.loop.stack_loop import StackLoop
 from nao_locomotion.model import SOLE_FRAMES
 
 CONTACT_FORCE = 2.0  #: N of true normal force that make a sole loaded
-DURATION = 4.0  #: s of walking at 0.3 m/s (about 16 touchdowns)
-#: Measured on this walk (seed 0): 4.7° median, 6.9° max; the tilt left at touchdown is
-#: the low level's tracking in the last control period, not the plan (flat, see
-#: test_swing_feedback); 20 s walks at 0.3 m/s reach 11° (docs/mpc.md).
-MAX_TILT_DEG, MEDIAN_TILT_DEG = 10.0, 6.0
+DURATION = 10.0  #: s of walking at 0.3 m/s (about 30 touchdowns)
+#: Measured on this walk (seed 0): 2.7° median, 8.1° max; with node 0's height correction
+#: limited to 0.05 m/s as before 4.6° median, 11.3° max (the sole off its height
+#: reference, landing early toe first; docs/mpc.md, "Flat landing").
+MAX_TILT_DEG, MEDIAN_TILT_DEG = 10.0, 3.5
 
 
 def touchdown_tilts(loop: StackLoop, scenario) -> tuple[list[float], bool]:

@@ -42,10 +42,11 @@ class MpcConfig:
     swing_tilt_gain: float = param(10.0, "1/s", "swing sole tilt feedback K_t in ω_x,y = K_t (n "
                                    "× e_z)_x,y, n the sole normal (0 = the spec's ω_x = ω_y "
                                    "= 0, which keeps the lift-off tilt to touchdown)", 0.0, 100.0)
-    node0_height_correction: float = param(0.05, "m/s", "largest height correction K (z - "
+    node0_height_correction: float = param(0.2, "m/s", "largest height correction K (z - "
                                            "z_ref) node 0 asks of a swing sole (its measured "
-                                           "height; more made the QP infeasible within the "
-                                           "joint speed limits)", 0.0, 10.0)
+                                           "height; 0.05 left the sole off its reference and "
+                                           "landing tilted, docs/mpc.md 'Flat landing')",
+                                           0.0, 10.0)
     node0_tilt_correction: float = param(2.0, "rad/s", "largest tilt correction K_t |n × e_z| "
                                          "node 0 asks of a swing sole", 0.0, 100.0)
     w_linear_momentum: float = param(10.0, "(kg m/s)^-2", "weight of the linear momentum to m "
