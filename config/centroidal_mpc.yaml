@@ -37,8 +37,10 @@ centroidal_mpc:
     node0_height_correction: 0.05
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]
     node0_tilt_correction: 2.0
-    # weight of the linear momentum to m times the command [(kg m/s)^-2]
+    # weight of the forward and vertical linear momentum (reference heading frame) to m times the command [(kg m/s)^-2]
     w_linear_momentum: 10.0
+    # weight of the sideways linear momentum (reference heading frame) to m times the command: a stepping robot's lateral CoM velocity swings about it every step, and at 10 the plan narrowed the side steps to damp that sway [(kg m/s)^-2]
+    w_lateral_momentum: 3.0
     # weight of the angular momentum about the CoM to (0, 0, I_zz wz) [(kg m^2/s)^-2]
     w_angular_momentum: 300.0
     # weight of the CoM x/y to its reference path [m^-2]

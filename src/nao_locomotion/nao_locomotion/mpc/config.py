@@ -48,8 +48,14 @@ class MpcConfig:
                                            "joint speed limits)", 0.0, 10.0)
     node0_tilt_correction: float = param(2.0, "rad/s", "largest tilt correction K_t |n × e_z| "
                                          "node 0 asks of a swing sole", 0.0, 100.0)
-    w_linear_momentum: float = param(10.0, "(kg m/s)^-2", "weight of the linear momentum to m "
-                                     "times the command", 0.0, W_MAX)
+    w_linear_momentum: float = param(10.0, "(kg m/s)^-2", "weight of the forward and vertical "
+                                     "linear momentum (reference heading frame) to m times "
+                                     "the command", 0.0, W_MAX)
+    w_lateral_momentum: float = param(3.0, "(kg m/s)^-2", "weight of the sideways linear "
+                                      "momentum (reference heading frame) to m times the "
+                                      "command: a stepping robot's lateral CoM velocity swings "
+                                      "about it every step, and at 10 the plan narrowed the "
+                                      "side steps to damp that sway", 0.0, W_MAX)
     w_angular_momentum: float = param(300.0, "(kg m^2/s)^-2", "weight of the angular momentum "
                                       "about the CoM to (0, 0, I_zz wz)", 0.0, W_MAX)
     w_com_xy: float = param(200.0, "m^-2", "weight of the CoM x/y to its reference path",

@@ -15,7 +15,8 @@ Per stage k (x_k, u_k, p_k) the OCP has
   ``F_z ≥ 0``, the pyramid and ``F = 0`` in swing are bounds, not QP rows. The QP's input is
   ``u = [v_j, λ]``; the dynamics see ``[v_j, F]`` (:meth:`CentroidalOcp.dynamics_input`),
 * least-squares cost ``Σ w r²`` of the residuals :meth:`CentroidalOcp.stage_residual`: the
-  spec's state and input tracking (momentum from the commanded twist, nominal posture,
+  spec's state and input tracking (momentum from the commanded twist, its sideways part in
+  the reference heading frame weighted apart; nominal posture,
   zero joint velocity, even weight split) plus what makes it walk: CoM x/y, base height and
   orientation (yaw) references integrated from the command, the hip yaw-pitch coupling, and a
   soft foothold for the swing foot: x/y in late swing, yaw over the whole swing (a foot that
@@ -147,8 +148,15 @@ class CentroidalOcp:
         com, _ = self.dyn.f_points(q)
         yaw = p[P_YAW]
         quat_ref = ca.vertcat(0, 0, ca.sin(yaw / 2), ca.cos(yaw / 2))
+        # Linear momentum error in the reference heading frame: forward and vertical
+        # w_linear_momentum, sideways w_lateral_momentum (the lateral CoM velocity of a
+        # stepping robot swings about the command every step; docs/walking.md).
+        error = h[0:3] - self.mass * p[P_VEL]
+        lateral = -ca.sin(yaw) * error[0] + ca.cos(yaw) * error[1]
         r = [
-            np.sqrt(cfg.w_linear_momentum) * (h[0:3] - self.mass * p[P_VEL]),
+            np.sqrt(cfg.w_linear_momentum) * ca.vertcat(
+                ca.cos(yaw) * error[0] + ca.sin(yaw) * error[1], error[2]),
+            np.sqrt(cfg.w_lateral_momentum) * lateral,
             np.sqrt(cfg.w_angular_momentum) * (h[3:6] - p[P_ANG_MOM]),
             np.sqrt(cfg.w_com_xy) * (com[0:2] - p[P_COM_XY]),
             np.sqrt(cfg.w_base_height) * (q[2] - p[P_BASE_Z]),
