@@ -40,7 +40,7 @@ centroidal_mpc:
     # weight of the forward and vertical linear momentum (reference heading frame) to m times the command [(kg m/s)^-2]
     w_linear_momentum: 10.0
     # weight of the sideways linear momentum (reference heading frame) to m times the command: a stepping robot's lateral CoM velocity swings about it every step, and at 10 the plan narrowed the side steps to damp that sway [(kg m/s)^-2]
-    w_lateral_momentum: 3.0
+    w_lateral_momentum: 2.0
     # weight of the angular momentum about the CoM to (0, 0, I_zz wz) [(kg m^2/s)^-2]
     w_angular_momentum: 300.0
     # weight of the CoM x/y to its reference path [m^-2]

@@ -51,7 +51,7 @@ class MpcConfig:
     w_linear_momentum: float = param(10.0, "(kg m/s)^-2", "weight of the forward and vertical "
                                      "linear momentum (reference heading frame) to m times "
                                      "the command", 0.0, W_MAX)
-    w_lateral_momentum: float = param(3.0, "(kg m/s)^-2", "weight of the sideways linear "
+    w_lateral_momentum: float = param(2.0, "(kg m/s)^-2", "weight of the sideways linear "
                                       "momentum (reference heading frame) to m times the "
                                       "command: a stepping robot's lateral CoM velocity swings "
                                       "about it every step, and at 10 the plan narrowed the "
