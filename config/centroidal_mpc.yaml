@@ -37,10 +37,12 @@ centroidal_mpc:
     node0_height_correction: 0.05
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]
     node0_tilt_correction: 2.0
-    # weight of the forward and vertical linear momentum (reference heading frame) to m times the command [(kg m/s)^-2]
+    # weight of the forward and vertical linear momentum (reference heading frame) to m times the command, and of the sideways one on a command without v_y [(kg m/s)^-2]
     w_linear_momentum: 10.0
-    # weight of the sideways linear momentum (reference heading frame) to m times the command: a stepping robot's lateral CoM velocity swings about it every step, and at 10 the plan narrowed the side steps to damp that sway [(kg m/s)^-2]
+    # weight of the sideways linear momentum (reference heading frame) to m times the command while walking sideways at lateral_momentum_speed or more (w_linear_momentum at none, linear in between): the CoM's lateral velocity swings about the command every step, and at 10 the plan narrowed the side steps to damp that sway [(kg m/s)^-2]
     w_lateral_momentum: 2.0
+    # sideways command |v_y| from which the sideways momentum has w_lateral_momentum [m/s]
+    lateral_momentum_speed: 0.05
     # weight of the angular momentum about the CoM to (0, 0, I_zz wz) [(kg m^2/s)^-2]
     w_angular_momentum: 300.0
     # weight of the CoM x/y to its reference path [m^-2]

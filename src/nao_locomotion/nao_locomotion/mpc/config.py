@@ -50,12 +50,18 @@ class MpcConfig:
                                          "node 0 asks of a swing sole", 0.0, 100.0)
     w_linear_momentum: float = param(10.0, "(kg m/s)^-2", "weight of the forward and vertical "
                                      "linear momentum (reference heading frame) to m times "
-                                     "the command", 0.0, W_MAX)
+                                     "the command, and of the sideways one on a command "
+                                     "without v_y", 0.0, W_MAX)
     w_lateral_momentum: float = param(2.0, "(kg m/s)^-2", "weight of the sideways linear "
                                       "momentum (reference heading frame) to m times the "
-                                      "command: a stepping robot's lateral CoM velocity swings "
-                                      "about it every step, and at 10 the plan narrowed the "
+                                      "command while walking sideways at lateral_momentum_"
+                                      "speed or more (w_linear_momentum at none, linear in "
+                                      "between): the CoM's lateral velocity swings about the "
+                                      "command every step, and at 10 the plan narrowed the "
                                       "side steps to damp that sway", 0.0, W_MAX)
+    lateral_momentum_speed: float = param(0.05, "m/s", "sideways command |v_y| from which "
+                                          "the sideways momentum has w_lateral_momentum",
+                                          1e-3, 1.0)
     w_angular_momentum: float = param(300.0, "(kg m^2/s)^-2", "weight of the angular momentum "
                                       "about the CoM to (0, 0, I_zz wz)", 0.0, W_MAX)
     w_com_xy: float = param(200.0, "m^-2", "weight of the CoM x/y to its reference path",

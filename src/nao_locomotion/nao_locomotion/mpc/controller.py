@@ -119,7 +119,9 @@ class CentroidalMPC:
             max_extra_width=cfg.max_extra_width, max_foot_yaw=cfg.max_foot_yaw,
             z_gain=cfg.swing_z_gain, tilt_gain=cfg.swing_tilt_gain,
             node0_height=cfg.node0_height_correction, node0_tilt=cfg.node0_tilt_correction,
-            side_step_lead=cfg.side_step_lead)
+            side_step_lead=cfg.side_step_lead,
+            side_momentum_weights=(cfg.w_linear_momentum, cfg.w_lateral_momentum),
+            side_momentum_speed=cfg.lateral_momentum_speed)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

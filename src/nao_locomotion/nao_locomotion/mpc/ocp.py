@@ -16,7 +16,8 @@ Per stage k (x_k, u_k, p_k) the OCP has
   ``u = [v_j, λ]``; the dynamics see ``[v_j, F]`` (:meth:`CentroidalOcp.dynamics_input`),
 * least-squares cost ``Σ w r²`` of the residuals :meth:`CentroidalOcp.stage_residual`: the
   spec's state and input tracking (momentum from the commanded twist, its sideways part in
-  the reference heading frame weighted apart; nominal posture,
+  the reference heading frame at a weight that the references lower walking sideways;
+  nominal posture,
   zero joint velocity, even weight split) plus what makes it walk: CoM x/y, base height and
   orientation (yaw) references integrated from the command, the hip yaw-pitch coupling, and a
   soft foothold for the swing foot: x/y in late swing, yaw over the whole swing (a foot that
@@ -52,7 +53,9 @@ P_FOOT_XY, P_FOOT_YAW, P_FOOT_W, P_FORCE_Z, P_YAW_W = (
     slice(16, 20), slice(20, 22), slice(22, 24), slice(24, 26), slice(26, 28))
 #: per foot (n_x, n_y) of the sole normal the swing tilt feedback steers to (0 = flat)
 P_TILT_REF = slice(28, 32)
-N_PARAM = 32
+#: square root of the sideways linear momentum weight (set from the command)
+P_SIDE_W = 32
+N_PARAM = 33
 
 N_VEL_ROWS = 6 * len(SOLE_FRAMES)
 CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
@@ -148,15 +151,15 @@ class CentroidalOcp:
         com, _ = self.dyn.f_points(q)
         yaw = p[P_YAW]
         quat_ref = ca.vertcat(0, 0, ca.sin(yaw / 2), ca.cos(yaw / 2))
-        # Linear momentum error in the reference heading frame: forward and vertical
-        # w_linear_momentum, sideways w_lateral_momentum (the lateral CoM velocity of a
-        # stepping robot swings about the command every step; docs/walking.md).
+        # Linear momentum error in the reference heading frame: forward and vertical at
+        # w_linear_momentum, sideways at the weight p[P_SIDE_W]² the references set from
+        # the command (docs/walking.md, "Faster walking on nao").
         error = h[0:3] - self.mass * p[P_VEL]
         lateral = -ca.sin(yaw) * error[0] + ca.cos(yaw) * error[1]
         r = [
             np.sqrt(cfg.w_linear_momentum) * ca.vertcat(
                 ca.cos(yaw) * error[0] + ca.sin(yaw) * error[1], error[2]),
-            np.sqrt(cfg.w_lateral_momentum) * lateral,
+            p[P_SIDE_W] * lateral,
             np.sqrt(cfg.w_angular_momentum) * (h[3:6] - p[P_ANG_MOM]),
             np.sqrt(cfg.w_com_xy) * (com[0:2] - p[P_COM_XY]),
             np.sqrt(cfg.w_base_height) * (q[2] - p[P_BASE_Z]),

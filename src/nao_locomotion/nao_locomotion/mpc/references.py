@@ -7,7 +7,10 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
   the CoM reference relaxes (time constant ``relax_time``) to the centre of the sole
   corners while both soles stand, so standing loads them evenly, and stays put while
   stepping (in place, or closing a stop);
-* momentum: ``l = m v_world``, ``k_z = I_zz wz``;
+* momentum: ``l = m v_world``, ``k_z = I_zz wz``; its sideways weight (heading frame) goes
+  from ``side_momentum_weights[0]`` at v_y = 0 to ``[1]`` at ``|v_y| >= side_momentum_speed``:
+  walking sideways the CoM sways about v_y every step, and damping that cost the side
+  steps; standing, straight and in a recovery step the forward weight holds the robot;
 * foothold of a swinging sole (Raibert / capture-point style): at its touchdown node k_td,
   ``CoM_ref(k_td) + R_z(ψ)·(nominal offset of that sole) + v·T_swing/2 + g_cp (v_com − v)
   √(z_com/g)``, then kept reachable from the stance sole and off its side (see
@@ -41,6 +44,7 @@ from nao_locomotion.mpc.ocp import (
     P_FOOT_XY,
     P_FOOT_YAW,
     P_FORCE_Z,
+    P_SIDE_W,
     P_SWING_VZ,
     P_SWING_ZREF,
     P_TILT_REF,
@@ -85,6 +89,8 @@ class ReferenceGenerator:
         toe_length: sole origin to toe (m).
         foothold_window, capture_gain, slack (m), yaw_slack (rad), relax_time (s),
         max_step_length (m), min_width_fraction, max_extra_width (m), max_foot_yaw (rad),
+        side_momentum_weights ((kg m/s)^-2): the MpcConfig ``w_linear_momentum`` and
+            ``w_lateral_momentum``; side_momentum_speed (m/s): ``lateral_momentum_speed``.
         z_gain, tilt_gain (1/s), node0_height (m/s), node0_tilt (rad/s), side_step_lead:
             the MpcConfig fields ``foothold_window``, ``capture_gain``,
             ``com_reference_slack``, ``yaw_reference_slack``, ``com_relax_time``,
@@ -113,6 +119,8 @@ class ReferenceGenerator:
     node0_height: float = np.inf
     node0_tilt: float = np.inf
     side_step_lead: float = 0.0
+    side_momentum_weights: tuple[float, float] = (10.0, 10.0)
+    side_momentum_speed: float = 0.05
     state: ReferenceState | None = None
 
     def reset(self):
@@ -170,6 +178,9 @@ class ReferenceGenerator:
         p[:, P_SWING_VZ] = schedule.swing_vz * (1 - schedule.contact)
         p[:, P_VEL.start:P_VEL.start + 2] = v_world
         p[:, P_ANG_MOM.start + 2] = self.yaw_inertia * wz
+        straight, sideways = self.side_momentum_weights
+        share = min(1.0, abs(vy) / self.side_momentum_speed)
+        p[:, P_SIDE_W] = np.sqrt(straight + (sideways - straight) * share)
         p[:, P_COM_XY] = com_path
         p[:, P_BASE_Z] = self.base_height
         p[:, P_YAW] = yaws
