@@ -4,9 +4,9 @@ estimated state, judged by MuJoCo ground truth).
 A stepping robot's lateral CoM velocity swings about the command every step (it falls
 away from the stance sole). Tracked at the forward momentum weight, that sway cost the
 plan more than the footholds: it landed both soles 1.5-4 cm towards the stance sole and
-the walk reached 0.80-0.84 of the command over these 5 s (0.75-0.82 in the steady
-state); the sideways momentum weight of its own (``w_lateral_momentum``) lets it sway
-(docs/walking.md, "Faster walking on nao").
+the walk reached 0.84 of the command over these 5 s (right: 0.79; 0.72-0.82 in 20 s
+walks); with the sideways momentum weight of its own (``w_lateral_momentum``) it sways
+and reaches 0.96 (right: 1.03) (docs/walking.md, "Faster walking on nao").
 """
 
 import pytest
