@@ -17,12 +17,11 @@ Per stage k (x_k, u_k, p_k) the OCP has
 * least-squares cost ``Σ w r²`` of the residuals :meth:`CentroidalOcp.stage_residual`: the
   spec's state and input tracking (momentum from the commanded twist, its sideways part in
   the reference heading frame at a weight that the references lower walking sideways;
-  nominal posture,
-  zero joint velocity, even weight split) plus what makes it walk: CoM x/y, base height and
-  orientation (yaw) references integrated from the command, the hip yaw-pitch coupling, and a
-  soft foothold for the swing foot: x/y in late swing, yaw over the whole swing (a foot that
-  turns freely early in swing lands twisted). Terminal cost = factor × the
-  state part of the stage cost.
+  nominal posture, zero joint velocity, even weight split) plus what makes it walk: CoM
+  x/y, base height and orientation (yaw) references integrated from the command, the hip
+  yaw-pitch coupling, and a soft foothold for the swing foot: x/y in late swing, yaw over
+  the whole swing (a foot that turns freely early in swing lands twisted). Terminal cost =
+  factor × the state part of the stage cost.
 
 NAO's single hip yaw-pitch motor: both hip yaw-pitch joints stay free in the model, tied by a
 stiff cost, so double support keeps 12 leg joints for 12 foot-velocity rows; the motor is
