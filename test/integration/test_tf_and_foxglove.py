@@ -55,8 +55,11 @@ def run(tmp_path_factory):
 
     thread = threading.Thread(target=client, daemon=True)
     thread.start()
+    # 10 s of sim time: the client subscribes once every watched topic is advertised, and
+    # the bridge's subscriptions then need discovery; a fresh clone's first run (3 s, about
+    # 2 s of wall time in lockstep) ended before a joint state came through.
     result = subprocess.run(
-        [str(executable("nao_bringup", "bringup")), "--lockstep", "--duration", "3.0",
+        [str(executable("nao_bringup", "bringup")), "--lockstep", "--duration", "10.0",
          "--record", str(bag), "--profile", "demo", "--foxglove", "--foxglove-port",
          str(port)], capture_output=True, text=True, timeout=600, env=os.environ.copy())
     thread.join(timeout=30)
