@@ -198,6 +198,8 @@ def main() -> int:
     parser.add_argument("--sim-profile", choices=("ideal", "nao"), default=None,
                         help="the simulator's profile (default: config/mujoco_sim.yaml's)")
     parser.add_argument("--resume-timeout", type=float, default=180.0, help="wall s")
+    parser.add_argument("--respawn-delay", type=float, default=None,
+                        help="bringup's --respawn-delay (wall s; default bringup's)")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     bag = args.out / "bag"
@@ -208,6 +210,8 @@ def main() -> int:
     configs = []
     if args.sim_profile is not None:
         configs = ["--config-dir", str(config_copy(args.out / "config", args.sim_profile))]
+    if args.respawn_delay is not None:
+        configs += ["--respawn-delay", str(args.respawn_delay)]
     bringup = subprocess.Popen([str(executable), *pacing, "--record", str(bag), *configs],
                                stdout=log, stderr=subprocess.STDOUT)
     obs = Observer(args.speed)

@@ -51,8 +51,12 @@ def run(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def bounded_run(tmp_path_factory):
+    # The MPC respawned after 3 s, not bringup's 0.5: with the default it came back (1.1 s
+    # of wall time with its start-up) before the fallback had the robot still, which the
+    # fallback's test then never saw (a fresh-clone CI run).
     return node_deaths(tmp_path_factory.mktemp("node_deaths_bounded"), "--pacing", "bounded",
-                       "--nodes", "centroidal_mpc", "mujoco_sim", "--no-stop")
+                       "--nodes", "centroidal_mpc", "mujoco_sim", "--no-stop",
+                       "--respawn-delay", "3.0")
 
 
 def _walked_on(row: dict) -> None:
@@ -85,8 +89,10 @@ def test_killed_mpc_is_respawned_and_answers_again_in_lockstep(run):
     # until the respawned MPC answers, which then takes over mid-step (it fell after that
     # in 1 of 6 runs, docs/reliability.md). Once the graph drops the dead publisher the
     # world runs on and the robot's watchdog (0.2 s) may act first: 0.06-0.26 s measured.
+    # Then the world runs at the real-time pace for the respawn delay (0.5 s) and the MPC's
+    # start-up (0.6 s): 1.36 s measured once on a faster machine, so the bound is 2 s.
     row = run["by_node"]["centroidal_mpc"]
-    assert row["resumed"] and row["resume_after_sim"] < 1.0, row
+    assert row["resumed"] and row["resume_after_sim"] < 2.0, row
     assert "respawning centroidal_mpc (respawn 1)" in run["log"]
     assert "lockstep: no plan" in run["log"]
 

@@ -205,8 +205,15 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                         help="the bridge's port (default: config/foxglove_bridge.yaml)")
     parser.add_argument("--no-respawn", action="store_true",
                         help="stop everything when any node exits (default: restart it)")
+    parser.add_argument("--respawn-delay", type=float, default=RESPAWN_DELAY, metavar="S",
+                        help="wall seconds before the first restart of a dead node (default "
+                             f"{RESPAWN_DELAY}; the back-off doubles it after short lives)")
     parser.add_argument("--config-dir", type=pathlib.Path, default=None)
-    return parser.parse_args(argv)
+    args = parser.parse_args(argv)
+    if not 0.0 < args.respawn_delay <= RespawnParams().max_delay:
+        parser.error(f"--respawn-delay must be in (0, {RespawnParams().max_delay}] s, "
+                     f"not {args.respawn_delay}")
+    return args
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -229,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
         specs.insert(0, recorder_spec(bag_dir, configs))
     respawned = [] if args.no_respawn else [s.name for s in specs
                                             if s.name not in ENDS_THE_RUN]
-    group = ProcessGroup(specs, respawn={name: RespawnParams(initial_delay=RESPAWN_DELAY)
+    group = ProcessGroup(specs, respawn={name: RespawnParams(initial_delay=args.respawn_delay)
                                          for name in respawned})
     localhost_by_default()  # its own node too, as the children it starts
     rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
