@@ -210,9 +210,9 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
                              f"{RESPAWN_DELAY}; the back-off doubles it after short lives)")
     parser.add_argument("--config-dir", type=pathlib.Path, default=None)
     args = parser.parse_args(argv)
-    if not 0.0 < args.respawn_delay <= RespawnParams().max_delay:
-        parser.error(f"--respawn-delay must be in (0, {RespawnParams().max_delay}] s, "
-                     f"not {args.respawn_delay}")
+    longest = RespawnParams().max_delay
+    if not 0.0 < args.respawn_delay <= longest:
+        parser.error(f"--respawn-delay must be in (0, {longest}] s, not {args.respawn_delay}")
     return args
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import partial
 
 import numpy as np
 
@@ -139,10 +140,6 @@ def random_push_profile(seed: int, limits: CommandFilterParams,
     return Scenario(f"random_push_{duration:g}s", duration, tuple(segments), tuple(pushes))
 
 
-def _random_requests(seed: int, limits: CommandFilterParams) -> Scenario:
-    return random_push_profile(seed, limits, pushed=False)
-
-
 def _library() -> dict[str, Scenario]:
     out: list[Scenario] = [
         Scenario("stand_60s", 60.0),
@@ -172,7 +169,7 @@ def _library() -> dict[str, Scenario]:
         # --seeds 0 .. 19: twenty different profiles (issue 13's fall count).
         replace(random_push_profile(0, CommandFilterParams()), draw=random_push_profile),
         replace(random_push_profile(0, CommandFilterParams(), pushed=False),
-                draw=_random_requests),
+                draw=partial(random_push_profile, pushed=False)),
     ]
     # Beyond the command filter's forward limit: the limit raised to the request.
     for v in (0.22, 0.25, 0.3, 0.35, 0.4):
