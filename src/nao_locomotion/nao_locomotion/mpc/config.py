@@ -77,6 +77,16 @@ class MpcConfig:
                                   "drives both with one motor)", 0.0, W_MAX)
     w_joint_velocity: float = param(0.01, "(rad/s)^-2", "weight of the joint velocities to zero",
                                     0.0, W_MAX)
+    w_arm_velocity: float = param(0.01, "(rad/s)^-2", "weight of the velocities of the arm "
+                                  "joints in ``joints`` (those not of the legs) to zero on a "
+                                  "command without turning", 0.0, W_MAX)
+    w_arm_velocity_turning: float = param(0.03, "(rad/s)^-2", "that weight at a turning rate "
+                                          "of arm_turn_rate or more (w_arm_velocity at none, "
+                                          "linear in between): swinging the arms in opposite "
+                                          "directions meets the turning momentum without "
+                                          "turning the body", 0.0, W_MAX)
+    arm_turn_rate: float = param(0.5, "rad/s", "turning rate |wz| from which the arms' velocity "
+                                 "has w_arm_velocity_turning", 1e-3, 5.0)
     w_force: float = param(5.0e-3, "N^-2", "weight of each corner force to the even split of m g",
                            0.0, W_MAX)
     w_foothold: float = param(1.0e4, "m^-2", "weight of a swing sole's x/y to its foothold (late "

@@ -121,7 +121,9 @@ class CentroidalMPC:
             node0_height=cfg.node0_height_correction, node0_tilt=cfg.node0_tilt_correction,
             side_step_lead=cfg.side_step_lead,
             side_momentum_weights=(cfg.w_linear_momentum, cfg.w_lateral_momentum),
-            side_momentum_speed=cfg.lateral_momentum_speed)
+            side_momentum_speed=cfg.lateral_momentum_speed,
+            arm_velocity_weights=(cfg.w_arm_velocity, cfg.w_arm_velocity_turning),
+            arm_turn_rate=cfg.arm_turn_rate)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -33,7 +33,7 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 
-from nao_locomotion.model import CORNER_FRAMES, SOLE_FRAMES
+from nao_locomotion.model import CORNER_FRAMES, LEG_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc.config import MpcConfig
 from nao_locomotion.mpc.dynamics import (
     CentroidalDynamics,
@@ -54,7 +54,9 @@ P_FOOT_XY, P_FOOT_YAW, P_FOOT_W, P_FORCE_Z, P_YAW_W = (
 P_TILT_REF = slice(28, 32)
 #: square root of the sideways linear momentum weight (set from the command)
 P_SIDE_W = 32
-N_PARAM = 33
+#: square root of the arms' joint velocity weight (set from the command)
+P_ARM_W = 33
+N_PARAM = 34
 
 N_VEL_ROWS = 6 * len(SOLE_FRAMES)
 CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
@@ -86,6 +88,9 @@ class CentroidalOcp:
         names = self.joint_names
         self._hyp = ((names.index("LHipYawPitch"), names.index("RHipYawPitch"))
                      if {"LHipYawPitch", "RHipYawPitch"} <= set(names) else None)
+        # Joints in ``joints`` that are not leg joints are arms: their velocity weight is a
+        # stage parameter (docs/walking.md, "Arm swing").
+        self._legs = np.array([n in LEG_JOINTS for n in names])
         self._sole_kin = [(self.kin.frame_placement(s), self.kin.frame_jacobian(s))
                           for s in SOLE_FRAMES]
         self._build_functions()
@@ -177,7 +182,9 @@ class CentroidalOcp:
         per_foot = self.nc // len(SOLE_FRAMES)
         force_ref = ca.vertcat(*[
             ca.vertcat(0, 0, p[P_FORCE_Z][c // per_foot]) for c in range(self.nc)])
-        r = [self.state_residual(x, p), np.sqrt(cfg.w_joint_velocity) * vj,
+        velocity_weight = ca.vertcat(*[np.sqrt(cfg.w_joint_velocity) if leg else p[P_ARM_W]
+                                       for leg in self._legs])
+        r = [self.state_residual(x, p), velocity_weight * vj,
              np.sqrt(cfg.w_force) * (ca.vec(forces) - force_ref)]
         for foot, (rot, pos, _) in enumerate(self._sole_terms(x[6:])):
             weight = p[P_FOOT_W][foot]  # 0 or 1: the square root is itself
