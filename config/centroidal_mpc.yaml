@@ -22,7 +22,7 @@ centroidal_mpc:
     # prepare each tick once the previous plan is sent (the shifted plan linearised and stages 1 … N-1 eliminated, references from the state that plan predicts), so that only the stages the estimate and the schedule change and HPIPM are left when the estimate arrives (docs/mpc.md); on for the wall clock, off in lockstep (bringup turns it off), where the tick takes no time
     real_time_iteration: true
     # joints the MPC moves; the others hold their nominal angle [URDF joint names]
-    joints: ['LHipYawPitch', 'LHipRoll', 'LHipPitch', 'LKneePitch', 'LAnklePitch', 'LAnkleRoll', 'RHipYawPitch', 'RHipRoll', 'RHipPitch', 'RKneePitch', 'RAnklePitch', 'RAnkleRoll']
+    joints: ['LHipYawPitch', 'LHipRoll', 'LHipPitch', 'LKneePitch', 'LAnklePitch', 'LAnkleRoll', 'RHipYawPitch', 'RHipRoll', 'RHipPitch', 'RKneePitch', 'RAnklePitch', 'RAnkleRoll', 'LShoulderPitch', 'RShoulderPitch']
     # friction coefficient μ of the sole-floor contact [dimensionless]
     friction: 0.5
     # edges of the inner friction pyramid per corner (3: triangle, inscribed μ/2, fewer QP variables; 4: square |F_x|, |F_y| <= μ/√2 F_z) [edges]
@@ -55,8 +55,14 @@ centroidal_mpc:
     w_joint: 5.0
     # weight of LHipYawPitch - RHipYawPitch (NAO drives both with one motor) [rad^-2]
     w_hip_coupling: 10000.0
-    # weight of the joint velocities to zero [(rad/s)^-2]
+    # weight of the leg joint velocities to zero [(rad/s)^-2]
     w_joint_velocity: 0.01
+    # weight of the velocities of the arm joints in joints (those not of the legs) to zero on a command without forward speed: standing, pushed and turning on the spot, free arms swung against each other for momentum the body did not follow [(rad/s)^-2]
+    w_arm_velocity: 1.0
+    # that weight at a forward or backward speed of arm_swing_speed or more (w_arm_velocity at none, linear in between): the arms swing against the legs' yaw momentum [(rad/s)^-2]
+    w_arm_velocity_walking: 0.01
+    # commanded |vx| from which the arms' velocity has w_arm_velocity_walking [m/s]
+    arm_swing_speed: 0.2
     # weight of each corner force to the even split of m g [N^-2]
     w_force: 0.005
     # weight of a swing sole's x/y to its foothold (late swing and touchdown) [m^-2]

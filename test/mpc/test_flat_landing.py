@@ -1,4 +1,5 @@
-"""The swing sole lands flat: its tilt at touchdown in an in-process walk (MuJoCo truth).
+"""The swing sole lands flat: its tilt at touchdown in an in-process walk on the ``nao``
+profile (MuJoCo truth).
 
 The tilt is the angle between the sole's normal and the world's z axis, read from the
 simulator's sole site at the last control tick before the sole carries load (at most one
@@ -8,16 +9,18 @@ control period before contact); touchdown is the true normal force rising above 
 import numpy as np
 import pytest
 
-from nao_locomotion.loop import LoopParams
+from nao_locomotion.loop.overrides import loop_params
 from nao_locomotion.loop.scenarios import SCENARIOS
 from nao_locomotion.loop.stack_loop import StackLoop
 from nao_locomotion.model import SOLE_FRAMES
 
 CONTACT_FORCE = 2.0  #: N of true normal force that make a sole loaded
 DURATION = 10.0  #: s of walking at 0.3 m/s (about 30 touchdowns)
-#: Measured on this walk (seed 0): 2.7° median, 8.1° max; with node 0's height correction
-#: limited to 0.05 m/s as before 4.6° median, 11.3° max (the sole off its height
-#: reference, landing early toe first; docs/mpc.md, "Flat landing").
+#: Measured on this walk (seed 0): 2.2° median, 5.7° max (legs only, before the arms
+#: swung: 2.0° / 11.2° on seed 5). On ``ideal`` the swinging arms raised it to 4.4° / 17.1°
+#: (2.7° / 8.1° legs only; docs/walking.md, "Arm swing"); with node 0's height correction
+#: limited to 0.05 m/s as before, ideal landed at 4.6° median, 11.3° max (the sole off its
+#: height reference, landing early toe first; docs/mpc.md, "Flat landing").
 MAX_TILT_DEG, MEDIAN_TILT_DEG = 10.0, 3.5
 
 
@@ -40,7 +43,7 @@ def touchdown_tilts(loop: StackLoop, scenario) -> tuple[list[float], bool]:
 @pytest.fixture(scope="module")
 def walk():
     scenario = SCENARIOS["walk_fwd_0.3"].with_seed(0).shortened(DURATION)
-    loop = StackLoop(scenario.loop_params(LoopParams()))
+    loop = StackLoop(scenario.loop_params(loop_params([], "nao")))
     return touchdown_tilts(loop, scenario)
 
 

@@ -15,6 +15,9 @@ from nao_locomotion.parameters import param, same_param
 from nao_locomotion.stack_timing import StackTiming
 
 ONE = "dimensionless"  #: unit of pure numbers
+#: The joints the MPC moves by default: the legs, and the shoulder pitches, which swing the
+#: arms against the legs' yaw momentum (docs/walking.md, "Arm swing").
+MPC_JOINTS: tuple[str, ...] = (*LEG_JOINTS, "LShoulderPitch", "RShoulderPitch")
 #: Upper bound of the weights and other open-ended figures: it only refuses typos.
 W_MAX = 1e8
 
@@ -29,7 +32,7 @@ class MpcConfig:
 
     horizon_nodes: int = same_param(StackTiming, "horizon_nodes")
     horizon_dt: float = same_param(StackTiming, "horizon_dt")
-    joints: tuple[str, ...] = param(LEG_JOINTS, "URDF joint names", "joints the MPC moves; the "
+    joints: tuple[str, ...] = param(MPC_JOINTS, "URDF joint names", "joints the MPC moves; the "
                                     "others hold their nominal angle")
     friction: float = param(0.5, ONE, "friction coefficient μ of the sole-floor contact", 0.05, 2.0)
     friction_edges: int = param(3, "edges", "edges of the inner friction pyramid per corner (3: "
@@ -75,18 +78,19 @@ class MpcConfig:
                            0.0, W_MAX)
     w_hip_coupling: float = param(1.0e4, "rad^-2", "weight of LHipYawPitch - RHipYawPitch (NAO "
                                   "drives both with one motor)", 0.0, W_MAX)
-    w_joint_velocity: float = param(0.01, "(rad/s)^-2", "weight of the joint velocities to zero",
-                                    0.0, W_MAX)
-    w_arm_velocity: float = param(0.01, "(rad/s)^-2", "weight of the velocities of the arm "
+    w_joint_velocity: float = param(0.01, "(rad/s)^-2", "weight of the leg joint velocities to "
+                                    "zero", 0.0, W_MAX)
+    w_arm_velocity: float = param(1.0, "(rad/s)^-2", "weight of the velocities of the arm "
                                   "joints in ``joints`` (those not of the legs) to zero on a "
-                                  "command without turning", 0.0, W_MAX)
-    w_arm_velocity_turning: float = param(0.03, "(rad/s)^-2", "that weight at a turning rate "
-                                          "of arm_turn_rate or more (w_arm_velocity at none, "
-                                          "linear in between): swinging the arms in opposite "
-                                          "directions meets the turning momentum without "
-                                          "turning the body", 0.0, W_MAX)
-    arm_turn_rate: float = param(0.5, "rad/s", "turning rate |wz| from which the arms' velocity "
-                                 "has w_arm_velocity_turning", 1e-3, 5.0)
+                                  "command without forward speed: standing, pushed and turning "
+                                  "on the spot, free arms swung against each other for momentum "
+                                  "the body did not follow", 0.0, W_MAX)
+    w_arm_velocity_walking: float = param(0.01, "(rad/s)^-2", "that weight at a forward or "
+                                          "backward speed of arm_swing_speed or more "
+                                          "(w_arm_velocity at none, linear in between): the arms "
+                                          "swing against the legs' yaw momentum", 0.0, W_MAX)
+    arm_swing_speed: float = param(0.2, "m/s", "commanded |vx| from which the arms' velocity has "
+                                   "w_arm_velocity_walking", 1e-3, 1.0)
     w_force: float = param(5.0e-3, "N^-2", "weight of each corner force to the even split of m g",
                            0.0, W_MAX)
     w_foothold: float = param(1.0e4, "m^-2", "weight of a swing sole's x/y to its foothold (late "

@@ -122,8 +122,8 @@ class CentroidalMPC:
             side_step_lead=cfg.side_step_lead,
             side_momentum_weights=(cfg.w_linear_momentum, cfg.w_lateral_momentum),
             side_momentum_speed=cfg.lateral_momentum_speed,
-            arm_velocity_weights=(cfg.w_arm_velocity, cfg.w_arm_velocity_turning),
-            arm_turn_rate=cfg.arm_turn_rate)
+            arm_velocity_weights=(cfg.w_arm_velocity, cfg.w_arm_velocity_walking),
+            arm_swing_speed=cfg.arm_swing_speed)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -92,8 +92,8 @@ class ReferenceGenerator:
         max_step_length (m), min_width_fraction, max_extra_width (m), max_foot_yaw (rad),
         side_momentum_weights ((kg m/s)^-2): the MpcConfig ``w_linear_momentum`` and
             ``w_lateral_momentum``; side_momentum_speed (m/s): ``lateral_momentum_speed``.
-        arm_velocity_weights ((rad/s)^-2): ``w_arm_velocity`` and ``w_arm_velocity_turning``;
-            arm_turn_rate (rad/s): ``arm_turn_rate``.
+        arm_velocity_weights ((rad/s)^-2): ``w_arm_velocity`` and ``w_arm_velocity_walking``;
+            arm_swing_speed (m/s): ``arm_swing_speed``.
         z_gain, tilt_gain (1/s), node0_height (m/s), node0_tilt (rad/s), side_step_lead:
             the MpcConfig fields ``foothold_window``, ``capture_gain``,
             ``com_reference_slack``, ``yaw_reference_slack``, ``com_relax_time``,
@@ -125,7 +125,7 @@ class ReferenceGenerator:
     side_momentum_weights: tuple[float, float] = (10.0, 10.0)
     side_momentum_speed: float = 0.05
     arm_velocity_weights: tuple[float, float] = (0.01, 0.01)
-    arm_turn_rate: float = 0.5
+    arm_swing_speed: float = 0.2
     state: ReferenceState | None = None
 
     def reset(self):
@@ -186,9 +186,9 @@ class ReferenceGenerator:
         straight, sideways = self.side_momentum_weights
         share = min(1.0, abs(vy) / self.side_momentum_speed)
         p[:, P_SIDE_W] = np.sqrt(straight + (sideways - straight) * share)
-        straight, turning = self.arm_velocity_weights
-        share = min(1.0, abs(wz) / self.arm_turn_rate)
-        p[:, P_ARM_W] = np.sqrt(straight + (turning - straight) * share)
+        still, walking = self.arm_velocity_weights
+        share = min(1.0, abs(vx) / self.arm_swing_speed)
+        p[:, P_ARM_W] = np.sqrt(still + (walking - still) * share)
         p[:, P_COM_XY] = com_path
         p[:, P_BASE_Z] = self.base_height
         p[:, P_YAW] = yaws
