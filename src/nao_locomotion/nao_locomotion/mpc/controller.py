@@ -37,6 +37,7 @@ import pinocchio as pin
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule, align_schedule
 from nao_locomotion.model import SOLE_FRAMES, joint_limits, load_robot_model
+from nao_locomotion.mpc.capture_growth import CaptureGrowth
 from nao_locomotion.mpc.compiled import BufferedFunction
 from nao_locomotion.mpc.config import MpcConfig
 from nao_locomotion.mpc.eliminated_qp import EliminatedQp
@@ -121,7 +122,9 @@ class CentroidalMPC:
             node0_height=cfg.node0_height_correction, node0_tilt=cfg.node0_tilt_correction,
             side_step_lead=cfg.side_step_lead,
             side_momentum_weights=(cfg.w_linear_momentum, cfg.w_lateral_momentum),
-            side_momentum_speed=cfg.lateral_momentum_speed)
+            side_momentum_speed=cfg.lateral_momentum_speed,
+            growth=CaptureGrowth(cfg.capture_growth_gain, cfg.capture_growth_deadband,
+                                 cfg.capture_growth_max, cfg.capture_growth_bias_time))
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -13,10 +13,11 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
   steps; standing, straight and in a recovery step the forward weight holds the robot;
 * foothold of a swinging sole (Raibert / capture-point style): at its touchdown node k_td,
   ``CoM_ref(k_td) + R_z(ψ)·(nominal offset of that sole) + v·T_swing/2 + g_cp (v_com − v)
-  √(z_com/g)``, then kept reachable from the stance sole and off its side (see
-  :meth:`ReferenceGenerator._reachable`; the stance sole of a later swing in the horizon
-  is at its own planned foothold), weighted over swing progress ≥ ``foothold_window`` and
-  at touchdown; the yaw target ψ(k_td) is weighted over the whole swing;
+  √(z_com/g)`` (the next touchdown's also + the error's growth until then,
+  :mod:`~nao_locomotion.mpc.capture_growth`), then kept reachable from the stance sole and
+  off its side (see :meth:`ReferenceGenerator._reachable`; the stance sole of a later
+  swing in the horizon is at its own planned foothold), weighted over swing progress
+  ≥ ``foothold_window`` and at touchdown; the yaw target ψ(k_td) is weighted over the whole swing;
 * swing height reference z_ref_k integrated backwards from z = 0 at touchdown, for the
   optional height feedback of the v_z row; the sole normal's reference is flat (0);
 * node 0 (the measured state, fixed in the QP): the height and tilt references are moved
@@ -29,11 +30,12 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.mpc.capture_growth import CaptureGrowth, capture_error
 from nao_locomotion.mpc.ocp import (
     N_PARAM,
     P_ANG_MOM,
@@ -65,11 +67,13 @@ FALLBACK_SWING_TIME = 0.3
 
 @dataclass
 class ReferenceState:
-    """What the reference generator remembers between ticks."""
+    """What the reference generator remembers between ticks (``capture_bias``: the
+    capture-point error's mean, heading frame, m; :class:`CaptureGrowth`)."""
 
     com_xy: np.ndarray
     yaw: float
     t: float
+    capture_bias: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
 def _rot_z(yaw: float) -> np.ndarray:
@@ -97,6 +101,7 @@ class ReferenceGenerator:
             ``max_step_length``, ``min_width_fraction``, ``max_extra_width``,
             ``max_foot_yaw``, ``swing_z_gain``, ``swing_tilt_gain``,
             ``node0_height_correction``, ``node0_tilt_correction``, ``side_step_lead``.
+        growth: the foothold's capture-point growth term (None: none).
     """
 
     mass: float
@@ -121,6 +126,7 @@ class ReferenceGenerator:
     side_step_lead: float = 0.0
     side_momentum_weights: tuple[float, float] = (10.0, 10.0)
     side_momentum_speed: float = 0.05
+    growth: CaptureGrowth | None = None
     state: ReferenceState | None = None
 
     def reset(self):
@@ -186,17 +192,26 @@ class ReferenceGenerator:
         p[:, P_YAW] = yaws
         n_stance = np.maximum(schedule.contact.sum(axis=1), 1.0)
         p[:, P_FORCE_Z] = schedule.contact * (self.mass * GRAVITY / (4.0 * n_stance))[:, None]
-        height = max(float(com[2]), MIN_COM_HEIGHT)
-        capture = self.capture_gain * (com_velocity[:2] - v_world[0]) * np.sqrt(height / GRAVITY)
+        omega = np.sqrt(GRAVITY / max(float(com[2]), MIN_COM_HEIGHT))
+        capture = self.capture_gain * (com_velocity[:2] - v_world[0]) / omega
+        deviation = np.zeros(2)
+        if self.growth is not None:
+            error = capture_error(com[:2], com_velocity[:2], st.com_xy, v_world[0], omega)
+            deviation, st.capture_bias = self.growth.deviation(error, st.capture_bias,
+                                                               st.yaw, elapsed)
         self.footholds = np.full((2, 3), np.nan)
         swings = sorted((start, foot, touchdown) for foot in range(2)
                         for start, touchdown in _swings(schedule.contact[:, foot]))
         # Where each sole stands when the other one lands: measured now, then planned.
         standing = [(positions[f, :2].copy(), float(sole_yaws[f])) for f in range(2)]
-        for start, foot, touchdown in swings:
+        for i, (start, foot, touchdown) in enumerate(swings):
+            shift = np.zeros(2)
+            if self.growth is not None and i == 0:  # the next touchdown catches the error
+                t_td = dt * (touchdown if touchdown is not None else n1 - 1)
+                shift = self.growth.shift(deviation, omega, t_td)
             target, yaw_td = self._swing_foot(p, schedule, foot, start, touchdown,
                                               positions[foot], com_path, yaws, v_world,
-                                              capture, standing[1 - foot])
+                                              capture + shift, standing[1 - foot])
             standing[foot] = (target, yaw_td)
         return p
 
