@@ -1,0 +1,124 @@
+"""The foothold's capture-point growth term (``capture_growth_*``): a pushed robot's next
+foothold moves by how much farther its capture point will have diverged from the
+reference's at touchdown, computed here independently by integrating the linear inverted
+pendulum of the robot and of its reference about the same stance point."""
+
+import numpy as np
+import pytest
+
+from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.mpc.capture_growth import CaptureGrowth
+from nao_locomotion.mpc.references import GRAVITY, ReferenceGenerator
+
+DT, NODES, SWING_NODES = 0.02, 26, 15   # a 0.3 s swing from node 0, touchdown at node 15
+WIDTH, HEIGHT = 0.1, 0.3
+
+
+def generator(gain, deadband=0.0, max_growth=100.0, bias_time=1.0):
+    return ReferenceGenerator(
+        mass=5.3, yaw_inertia=0.05, base_height=0.33,
+        sole_offsets=np.array([[0.0, WIDTH / 2], [0.0, -WIDTH / 2]]),
+        corner_centre=np.zeros(2), toe_length=0.1, foothold_window=0.6, capture_gain=1.0,
+        slack=0.03, yaw_slack=0.2, relax_time=0.3, max_step_length=0.3,
+        min_width_fraction=0.0, max_extra_width=0.3, max_foot_yaw=0.4,
+        growth=CaptureGrowth(gain, deadband, max_growth, bias_time))
+
+
+def schedule(t0, nodes_left):
+    """The left sole swings until node ``nodes_left``, the right one stands."""
+    contact = np.ones((NODES, 2))
+    contact[:nodes_left, 0] = 0.0
+    progress = np.zeros((NODES, 2))
+    progress[:nodes_left, 0] = (SWING_NODES - nodes_left + np.arange(nodes_left)) / SWING_NODES
+    return ContactSchedule(t0, DT, contact, np.zeros((NODES, 2)), progress)
+
+
+SOLES = (np.array([[0.0, WIDTH / 2, 0.0], [0.0, -WIDTH / 2, 0.0]]), np.zeros(2),
+         np.tile([0.0, 0.0, 1.0], (2, 1)))
+
+
+def left_foothold(ref, ticks):
+    """Left foothold (2,) after ``ticks`` [(t, com (3,), com velocity (3,))], standing
+    command, the left sole swinging to node SWING_NODES of the first tick."""
+    for k, (t, com, velocity) in enumerate(ticks):
+        ref.stage_references(t, schedule(t, SWING_NODES - k), (0.0, 0.0, 0.0), com, velocity,
+                             0.0, SOLES)
+    return ref.footholds[0, :2].copy()
+
+
+def pendulum_capture_point(c, v, p, t, steps=20000):
+    """ξ = c + ċ/ω after ``t`` s of the linear inverted pendulum c̈ = ω² (c − p) (RK4)."""
+    omega2 = GRAVITY / HEIGHT
+    x = np.r_[c, v].astype(float)
+    h = t / steps
+
+    def f(s):
+        return np.r_[s[2:], omega2 * (s[:2] - p)]
+
+    for _ in range(steps):
+        k1 = f(x)
+        k2 = f(x + h / 2 * k1)
+        k3 = f(x + h / 2 * k2)
+        k4 = f(x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x[:2] + x[2:] / np.sqrt(omega2)
+
+
+def test_the_shift_is_the_pendulum_divergence_until_touchdown():
+    # The reference is set at the first tick's CoM; 20 ms later the CoM is pushed 2 cm
+    # ahead and 1 cm left of it, moving at (0.15, -0.1) m/s (the reference stands still).
+    c_ref = np.zeros(2)
+    com = np.array([0.02, 0.01, HEIGHT])
+    velocity = np.array([0.15, -0.1, 0.0])
+    ticks = [(0.0, np.r_[c_ref, HEIGHT], np.zeros(3)), (DT, com, velocity)]
+    shift = left_foothold(generator(1.0), ticks) - left_foothold(generator(0.0), ticks)
+
+    t_td = (SWING_NODES - 1) * DT        # touchdown 14 nodes after the second tick
+    stance = SOLES[0][1, :2]             # both pendulums about the right sole
+    robot = pendulum_capture_point(com[:2], velocity[:2], stance, t_td)
+    reference = pendulum_capture_point(c_ref, np.zeros(2), stance, t_td)
+    present = com[:2] + velocity[:2] / np.sqrt(GRAVITY / HEIGHT) - c_ref
+    # The growth beyond the present error (which the capture term and the reference's
+    # anchoring already hold).
+    assert shift == pytest.approx((robot - reference) - present, abs=1e-6)
+    assert np.linalg.norm(shift) > 0.05   # 2.5 cm of error grew to more than 7 cm
+
+
+def test_the_growth_factor_is_bounded():
+    ticks = [(0.0, np.r_[0.0, 0.0, HEIGHT], np.zeros(3)),
+             (DT, np.r_[0.0, 0.0, HEIGHT], np.r_[0.2, 0.0, 0.0])]
+    base = left_foothold(generator(0.0), ticks)
+    error = 0.2 / np.sqrt(GRAVITY / HEIGHT)
+    bounded = left_foothold(generator(1.0, max_growth=2.0), ticks) - base
+    assert bounded == pytest.approx([error * (2.0 - 1.0), 0.0], abs=1e-9)
+    half = left_foothold(generator(0.5, max_growth=2.0), ticks) - base
+    assert half == pytest.approx(bounded / 2, abs=1e-9)
+
+
+def test_sway_within_the_deadband_moves_nothing_and_a_push_beyond_it_does():
+    rest = (0.0, np.r_[0.0, 0.0, HEIGHT], np.zeros(3))
+    omega = np.sqrt(GRAVITY / HEIGHT)
+    for vy, moves in ((0.015 * omega, False), (0.05 * omega, True)):   # 1.5 cm, 5 cm
+        ticks = [rest, (DT, np.r_[0.0, 0.0, HEIGHT], np.r_[0.0, vy, 0.0])]
+        shift = (left_foothold(generator(1.0, deadband=0.02), ticks)
+                 - left_foothold(generator(0.0), ticks))
+        if moves:   # only the 3 cm beyond the deadband grows
+            growth = np.exp(omega * (SWING_NODES - 1) * DT) - 1.0
+            assert shift == pytest.approx([0.0, 0.03 * growth], abs=1e-9)
+        else:
+            assert shift == pytest.approx([0.0, 0.0], abs=1e-12)
+
+
+def test_a_steady_lag_behind_the_reference_is_learnt_and_stops_growing():
+    # The walk's CoM 1.8 cm behind its reference for many ticks (a speed shortfall): the
+    # error's mean takes it, so the foothold moves less and less.
+    growth = CaptureGrowth(1.0, 0.02, 6.0, 0.5)
+    bias = np.zeros(2)
+    deviations = []
+    for _ in range(200):
+        deviation, bias = growth.deviation(np.array([-0.045, 0.0]), bias, 0.3, DT)
+        deviations.append(float(np.linalg.norm(deviation)))
+    # The deadband and the mean are in the heading frame (yaw 0.3).
+    assert deviations[0] == pytest.approx(0.045 * np.cos(0.3) - 0.02, abs=1e-9)
+    assert deviations[-1] < 1e-3
+    assert bias == pytest.approx([-0.045 * np.cos(0.3), 0.045 * np.sin(0.3)], abs=1e-3)
