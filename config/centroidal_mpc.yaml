@@ -72,13 +72,15 @@ centroidal_mpc:
     # capture-point feedback gain of the foothold (1 = full) [dimensionless]
     capture_gain: 1.0
     # share of the capture-point error's growth e (e^{ω t_td} - 1) until the next touchdown added to its foothold (0 = off, 1 = the linear pendulum's) [dimensionless]
-    capture_growth_gain: 0.0
+    capture_growth_gain: 1.0
     # per heading axis, the part of the capture-point error (from its mean) that does not grow the foothold: unpushed sway and noise [m]
     capture_growth_deadband: 0.02
     # upper bound of the growth factor e^{ω t_td} [dimensionless]
-    capture_growth_max: 6.0
+    capture_growth_max: 10.0
     # time constant of the capture-point error's mean (the walk's lag behind its reference) [s]
     capture_growth_bias_time: 1.0
+    # the lateral capture_growth_deadband widens by this times the sideways command |v_y| (the side-stepping sway) [s]
+    capture_growth_sway_time: 0.2
     # the CoM reference is kept within this of the estimate [m]
     com_reference_slack: 0.03
     # planned joint speeds stay within this fraction of the URDF limits (headroom for the low level's feedback) [dimensionless]

@@ -122,3 +122,14 @@ def test_a_steady_lag_behind_the_reference_is_learnt_and_stops_growing():
     assert deviations[0] == pytest.approx(0.045 * np.cos(0.3) - 0.02, abs=1e-9)
     assert deviations[-1] < 1e-3
     assert bias == pytest.approx([-0.045 * np.cos(0.3), 0.045 * np.sin(0.3)], abs=1e-3)
+
+
+def test_walking_sideways_the_lateral_deadband_widens():
+    growth = CaptureGrowth(1.0, 0.02, 10.0, 1.0, sway_time=0.2)
+    error = np.array([0.03, 0.04])   # heading frame = world at yaw 0
+    standing, _ = growth.deviation(error, np.zeros(2), 0.0, 0.0)
+    sideways, _ = growth.deviation(error, np.zeros(2), 0.0, 0.0, side_speed=-0.15)
+    assert standing == pytest.approx([0.01, 0.02], abs=1e-12)
+    assert sideways == pytest.approx([0.01, 0.0], abs=1e-12)   # 4 cm within 2 + 3 cm
+    wider, _ = growth.deviation(2 * error, np.zeros(2), 0.0, 0.0, side_speed=0.15)
+    assert wider == pytest.approx([0.04, 0.08 - 0.05], abs=1e-12)

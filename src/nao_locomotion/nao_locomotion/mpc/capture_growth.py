@@ -14,7 +14,9 @@ step and lags it by the speed shortfall, and the estimated velocity is noisy; gr
 six-fold, that would move every foothold by centimetres. So the error is measured from
 its slow mean (``bias_time``; the mean follows only within ``deadband`` per tick, so a
 push does not pull it along), only its part beyond ``deadband`` on each axis of the
-heading frame counts, and the growth factor stops at ``max_growth``.
+heading frame counts, and the growth factor stops at ``max_growth``. Walking sideways
+the CoM sways far more (±5 cm of error at 0.15 m/s, against ±2 cm walking forward), so
+the lateral deadband widens by ``sway_time`` |v_y|.
 
 Frames: world x/y (m, m/s) in, heading frame for the deadband, world x/y (m) out.
 """
@@ -41,25 +43,30 @@ class CaptureGrowth:
             per heading axis that does not count (``capture_growth_deadband``).
         max_growth: upper bound of e^{ω t_td} (``capture_growth_max``).
         bias_time (s): time constant of the error's mean (``capture_growth_bias_time``).
+        sway_time (s): lateral deadband widening per m/s of sideways command
+            (``capture_growth_sway_time``).
     """
 
     gain: float
     deadband: float
     max_growth: float
     bias_time: float
+    sway_time: float = 0.0
 
-    def deviation(self, error: np.ndarray, bias: np.ndarray, yaw: float, elapsed: float
-                  ) -> tuple[np.ndarray, np.ndarray]:
+    def deviation(self, error: np.ndarray, bias: np.ndarray, yaw: float, elapsed: float,
+                  side_speed: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """(counted error (2,), world, m; the new mean (2,), heading frame, m) of the
-        capture-point ``error`` (2,), world (m): its part beyond ``deadband`` per axis of
+        capture-point ``error`` (2,), world (m): its part beyond the deadband per axis of
         the heading ``yaw`` (rad) after the mean ``bias`` is taken off; the mean moves
-        over the ``elapsed`` s since the last call, the innovation clipped to ``deadband``.
+        over the ``elapsed`` s since the last call, the innovation clipped to the
+        deadband. ``side_speed``: the command's v_y (m/s, heading frame).
         """
         heading = _rot_z(yaw)
         local = heading.T @ np.asarray(error) - bias
+        band = np.array([self.deadband, self.deadband + self.sway_time * abs(side_speed)])
         share = min(1.0, elapsed / self.bias_time)
-        bias = bias + share * np.clip(local, -self.deadband, self.deadband)
-        beyond = np.sign(local) * np.maximum(np.abs(local) - self.deadband, 0.0)
+        bias = bias + share * np.clip(local, -band, band)
+        beyond = np.sign(local) * np.maximum(np.abs(local) - band, 0.0)
         return heading @ beyond, bias
 
     def shift(self, deviation: np.ndarray, omega: float, time_to_touchdown: float

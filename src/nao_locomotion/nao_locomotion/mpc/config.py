@@ -91,7 +91,7 @@ class MpcConfig:
                                 0.0, 0.3)
     capture_gain: float = param(1.0, ONE, "capture-point feedback gain of the foothold (1 = full)",
                                 0.0, 3.0)
-    capture_growth_gain: float = param(0.0, ONE, "share of the capture-point error's growth "
+    capture_growth_gain: float = param(1.0, ONE, "share of the capture-point error's growth "
                                        "e (e^{ω t_td} - 1) until the next touchdown added to "
                                        "its foothold (0 = off, 1 = the linear pendulum's)",
                                        0.0, 3.0)
@@ -99,11 +99,14 @@ class MpcConfig:
                                            "capture-point error (from its mean) that does not "
                                            "grow the foothold: unpushed sway and noise",
                                            0.0, 0.2)
-    capture_growth_max: float = param(6.0, ONE, "upper bound of the growth factor "
+    capture_growth_max: float = param(10.0, ONE, "upper bound of the growth factor "
                                       "e^{ω t_td}", 1.0, 100.0)
     capture_growth_bias_time: float = param(1.0, "s", "time constant of the capture-point "
                                             "error's mean (the walk's lag behind its "
                                             "reference)", 0.01, 100.0)
+    capture_growth_sway_time: float = param(0.2, "s", "the lateral capture_growth_deadband "
+                                            "widens by this times the sideways command "
+                                            "|v_y| (the side-stepping sway)", 0.0, 10.0)
     com_reference_slack: float = param(0.03, "m", "the CoM reference is kept within this of the "
                                        "estimate", 0.0, 1.0)
     joint_velocity_fraction: float = param(1.0, ONE, "planned joint speeds stay within this "

@@ -124,7 +124,8 @@ class CentroidalMPC:
             side_momentum_weights=(cfg.w_linear_momentum, cfg.w_lateral_momentum),
             side_momentum_speed=cfg.lateral_momentum_speed,
             growth=CaptureGrowth(cfg.capture_growth_gain, cfg.capture_growth_deadband,
-                                 cfg.capture_growth_max, cfg.capture_growth_bias_time))
+                                 cfg.capture_growth_max, cfg.capture_growth_bias_time,
+                                 cfg.capture_growth_sway_time))
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -198,7 +198,7 @@ class ReferenceGenerator:
         if self.growth is not None:
             error = capture_error(com[:2], com_velocity[:2], st.com_xy, v_world[0], omega)
             deviation, st.capture_bias = self.growth.deviation(error, st.capture_bias,
-                                                               st.yaw, elapsed)
+                                                               st.yaw, elapsed, vy)
         self.footholds = np.full((2, 3), np.nan)
         swings = sorted((start, foot, touchdown) for foot in range(2)
                         for start, touchdown in _swings(schedule.contact[:, foot]))
