@@ -50,6 +50,21 @@ class ContactSchedule:
         """Number of intervals N."""
         return self.contact.shape[0] - 1
 
+    def swings(self, foot: int) -> list[tuple[int, int | None]]:
+        """(first swing node, touchdown node or None past the horizon) of each swing of
+        ``foot``, in order."""
+        out, k, contact = [], 0, self.contact[:, foot]
+        n1 = len(contact)
+        while k < n1:
+            if contact[k] > 0.5:
+                k += 1
+                continue
+            start = k
+            while k < n1 and contact[k] < 0.5:
+                k += 1
+            out.append((start, k if k < n1 else None))
+        return out
+
     @classmethod
     def standing(cls, t0: float, dt: float, horizon: int) -> ContactSchedule:
         """Both soles in stance at every node."""

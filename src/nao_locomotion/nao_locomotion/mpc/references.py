@@ -201,7 +201,7 @@ class ReferenceGenerator:
                                                                st.yaw, elapsed, vy)
         self.footholds = np.full((2, 3), np.nan)
         swings = sorted((start, foot, touchdown) for foot in range(2)
-                        for start, touchdown in _swings(schedule.contact[:, foot]))
+                        for start, touchdown in schedule.swings(foot))
         # Where each sole stands when the other one lands: measured now, then planned.
         standing = [(positions[f, :2].copy(), float(sole_yaws[f])) for f in range(2)]
         for i, (start, foot, touchdown) in enumerate(swings):
@@ -294,20 +294,6 @@ class ReferenceGenerator:
                      + self.toe_length * abs(np.sin(yaw - other_yaw)))
         rel[1] = side * np.clip(side * rel[1], clearance, nominal + self.max_extra_width)
         return other_xy + _rot_z(mid) @ rel, yaw
-
-
-def _swings(contact: np.ndarray) -> list[tuple[int, int | None]]:
-    """(first swing node, touchdown node or None past the horizon) of each swing."""
-    out, k, n1 = [], 0, len(contact)
-    while k < n1:
-        if contact[k] > 0.5:
-            k += 1
-            continue
-        start = k
-        while k < n1 and contact[k] < 0.5:
-            k += 1
-        out.append((start, k if k < n1 else None))
-    return out
 
 
 def _wrap(angle: float) -> float:
