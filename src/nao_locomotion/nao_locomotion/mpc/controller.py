@@ -37,6 +37,7 @@ import pinocchio as pin
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule, align_schedule
 from nao_locomotion.model import SOLE_FRAMES, joint_limits, load_robot_model
+from nao_locomotion.mpc.capture_growth import CaptureGrowth
 from nao_locomotion.mpc.compiled import BufferedFunction
 from nao_locomotion.mpc.config import MpcConfig
 from nao_locomotion.mpc.eliminated_qp import EliminatedQp
@@ -123,7 +124,10 @@ class CentroidalMPC:
             side_momentum_weights=(cfg.w_linear_momentum, cfg.w_lateral_momentum),
             side_momentum_speed=cfg.lateral_momentum_speed,
             arm_velocity_weights=(cfg.w_arm_velocity, cfg.w_arm_velocity_walking),
-            arm_swing_speed=cfg.arm_swing_speed)
+            arm_swing_speed=cfg.arm_swing_speed,
+            growth=CaptureGrowth(cfg.capture_growth_gain, cfg.capture_growth_deadband,
+                                 cfg.capture_growth_max, cfg.capture_growth_bias_time,
+                                 cfg.capture_growth_sway_time))
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):
