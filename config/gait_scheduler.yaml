@@ -4,7 +4,7 @@
 gait_scheduler:
   ros__parameters:
     # largest forward speed vx (the fastest walk without a fall on five start phases on the shipped nao profile, docs/walking.md) [m/s]
-    max_forward_speed: 0.3
+    max_forward_speed: 0.35
     # largest backward speed -vx [m/s]
     max_backward_speed: 0.2
     # largest sideways speed |vy| [m/s]

@@ -6,7 +6,7 @@ from schedules import single_step
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.loop.latency_compensation import velocity_of_momentum
-from nao_locomotion.model import load_robot_model
+from nao_locomotion.model import LEG_JOINTS, load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
 from nao_locomotion.mpc.preparation import PER_STAGE_LIMIT
 from nao_locomotion.mpc.soft_constraints import SLACK_ACTIVE
@@ -130,11 +130,13 @@ def test_a_fresh_estimate_enters_through_stage_0_and_node_0_feedback(mpcs, obser
     assert 1e-6 < gap.max() < 0.1, gap.max()
 
 
-def test_a_prepared_tick_whose_hard_qp_fails_answers_with_the_slacked_qp(mpcs, observation):
+def test_a_prepared_tick_whose_hard_qp_fails_answers_with_the_slacked_qp(observation):
     """Elastic: only the hard QP's stages are prepared; when the estimate makes it
     infeasible (a knee at its limit, still moving outwards) the slacked QP is reduced in
-    full from the prepared tick's blocks and answers with a fresh plan."""
-    mpc = mpcs[0]
+    full from the prepared tick's blocks and answers with a fresh plan. Legs only: the
+    default's swinging arms take up the knee's momentum, and the hard QP stays feasible
+    (test_soft_constraints.py)."""
+    mpc = CentroidalMPC(MpcConfig(joints=LEG_JOINTS), load_robot_model())
     assert mpc.config.soft_constraints and mpc.config.elastic
     mpc.reset()
     plan = mpc.step(observation, T, single_step(T, N, DT, start=5, length=15), COMMAND)

@@ -13,7 +13,7 @@ import pytest
 from schedules import single_step
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
-from nao_locomotion.model import SOLE_FRAMES
+from nao_locomotion.model import LEG_JOINTS, SOLE_FRAMES
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig, Observation
 from nao_locomotion.mpc.soft_constraints import SLACK_ACTIVE
 
@@ -22,7 +22,11 @@ N, DT = 25, 0.02
 
 @pytest.fixture(scope="module")
 def soft():
-    return CentroidalMPC(MpcConfig(horizon_nodes=N, horizon_dt=DT, soft_constraints=True))
+    # Legs only: in double support their 12 joint speeds at node 0 are pinned by the
+    # measured momentum and the 12 stance sole rows, so a measured state can make the hard
+    # QP infeasible; the default's swinging arms take up a knee's momentum instead.
+    return CentroidalMPC(MpcConfig(horizon_nodes=N, horizon_dt=DT, soft_constraints=True,
+                                   joints=LEG_JOINTS))
 
 
 @pytest.fixture(scope="module")

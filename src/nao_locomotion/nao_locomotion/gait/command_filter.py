@@ -38,7 +38,7 @@ from nao_locomotion.parameters import param
 class CommandFilterParams:
     """Velocity limits, acceleration limits and the request timeout of the filter."""
 
-    max_forward_speed: float = param(0.3, "m/s", "largest forward speed vx (the fastest "
+    max_forward_speed: float = param(0.35, "m/s", "largest forward speed vx (the fastest "
                                      "walk without a fall on five start phases on the "
                                      "shipped nao profile, docs/walking.md)", 0.0, 1.0)
     max_backward_speed: float = param(0.2, "m/s", "largest backward speed -vx", 0.0, 1.0)

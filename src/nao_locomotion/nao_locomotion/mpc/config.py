@@ -81,7 +81,7 @@ class MpcConfig:
     w_joint_velocity: float = param(0.01, "(rad/s)^-2", "weight of the leg joint velocities to "
                                     "zero", 0.0, W_MAX)
     w_arm_velocity: float = param(1.0, "(rad/s)^-2", "weight of the velocities of the arm "
-                                  "joints in ``joints`` (those not of the legs) to zero on a "
+                                  "joints in joints (those not of the legs) to zero on a "
                                   "command without forward speed: standing, pushed and turning "
                                   "on the spot, free arms swung against each other for momentum "
                                   "the body did not follow", 0.0, W_MAX)
