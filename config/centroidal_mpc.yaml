@@ -78,7 +78,7 @@ centroidal_mpc:
     # capture-point feedback gain of the foothold (1 = full) [dimensionless]
     capture_gain: 1.0
     # share of the capture-point error's growth e (e^{ω t_td} - 1) until the next touchdown added to its foothold (0 = off, 1 = the linear pendulum's) [dimensionless]
-    capture_growth_gain: 1.0
+    capture_growth_gain: 0.0
     # per heading axis, the part of the capture-point error (from its mean) that does not grow the foothold: unpushed sway and noise [m]
     capture_growth_deadband: 0.02
     # upper bound of the growth factor e^{ω t_td} [dimensionless]

@@ -105,7 +105,7 @@ class MpcConfig:
                                 0.0, 0.3)
     capture_gain: float = param(1.0, ONE, "capture-point feedback gain of the foothold (1 = full)",
                                 0.0, 3.0)
-    capture_growth_gain: float = param(1.0, ONE, "share of the capture-point error's growth "
+    capture_growth_gain: float = param(0.0, ONE, "share of the capture-point error's growth "
                                        "e (e^{ω t_td} - 1) until the next touchdown added to "
                                        "its foothold (0 = off, 1 = the linear pendulum's)",
                                        0.0, 3.0)
