@@ -11,8 +11,10 @@ import signal
 
 import numpy as np
 import pytest
-from conftest import wait_for
+from conftest import CONFIG_DIR, wait_for
 from stack_harness import StackObserver, node_args, start_stack
+
+from nao_locomotion.parameters import load_yaml
 
 pytestmark = pytest.mark.integration
 
@@ -102,7 +104,8 @@ def test_over_speed_is_clamped_then_stops_and_starts_again(start_node, observer_
     assert all(n.alive() for n in nodes.values())
     with observer.lock:
         filtered = np.array(observer.filtered)
-    assert filtered[:, 1].max() <= 0.3 + 1e-9
+    limit = load_yaml(CONFIG_DIR / "gait_scheduler.yaml", "gait_scheduler")["max_forward_speed"]
+    assert filtered[:, 1].max() <= limit + 1e-9
     assert np.all(np.isfinite(filtered[:, 1]))
     stopped = observer.position_at(t0 + 5.5)[0]
     assert abs(observer.position_at(t0 + 6.0)[0] - stopped) < 0.02
