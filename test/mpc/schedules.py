@@ -1,4 +1,5 @@
-"""Contact schedules for the MPC tests (a test-local swing profile, not the gait module's)."""
+"""Contact schedules for the MPC tests (a test-local swing profile, not the gait module's),
+and the stage references of a robot at rest under a command."""
 
 import numpy as np
 
@@ -21,3 +22,15 @@ def single_step(t0, horizon=25, dt=0.02, start=5, length=15, height=0.02, foot=0
         progress[k, foot] = s
         vz[k, foot] = height * 16 * (2 * s * (1 - s) ** 2 - 2 * s**2 * (1 - s)) / duration
     return ContactSchedule(t0, dt, contact, vz, progress)
+
+
+def references_at_rest(mpc, command, nodes=6):
+    """Stage parameters (nodes, N_PARAM) the MPC's references give a robot at rest on both
+    soles (CoM 0.3 m up, soles 0.1 m apart) asked for ``command`` (vx, vy, wz)."""
+    schedule = ContactSchedule(0.0, 0.02, np.ones((nodes, 2)), np.zeros((nodes, 2)),
+                               np.zeros((nodes, 2)))
+    soles = (np.array([[0.0, 0.05, 0.0], [0.0, -0.05, 0.0]]), np.zeros(2),
+             np.tile([0.0, 0.0, 1.0], (2, 1)))
+    mpc.references.reset()
+    return mpc.references.stage_references(0.0, schedule, command, np.array([0.0, 0.0, 0.3]),
+                                           np.zeros(3), 0.0, soles)

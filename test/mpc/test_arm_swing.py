@@ -5,8 +5,8 @@ the joints in ``joints`` that are not leg joints; the legs keep ``w_joint_veloci
 import casadi as ca
 import numpy as np
 import pytest
+from schedules import references_at_rest
 
-from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.model import LEG_JOINTS, load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig
 from nao_locomotion.mpc.config import MPC_JOINTS
@@ -32,15 +32,7 @@ def test_the_default_mpc_moves_the_legs_and_the_shoulder_pitches():
     ((0.35, 0.0, 0.0), W_WALK), ((-0.2, 0.0, 0.5), W_WALK),
     ((0.1, 0.0, 0.0), (W_REST + W_WALK) / 2)])
 def test_the_arm_weight_follows_the_forward_command(mpc, command, weight):
-    nodes = 6
-    schedule = ContactSchedule(0.0, 0.02, np.ones((nodes, 2)), np.zeros((nodes, 2)),
-                               np.zeros((nodes, 2)))
-    soles = (np.array([[0.0, 0.05, 0.0], [0.0, -0.05, 0.0]]), np.zeros(2),
-             np.tile([0.0, 0.0, 1.0], (2, 1)))
-    refs = mpc.references
-    refs.reset()
-    p = refs.stage_references(0.0, schedule, command, np.array([0.0, 0.0, 0.3]),
-                              np.zeros(3), 0.0, soles)
+    p = references_at_rest(mpc, command)
     np.testing.assert_allclose(p[:, P_ARM_W] ** 2, weight)
 
 

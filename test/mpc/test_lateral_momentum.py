@@ -6,8 +6,8 @@
 import casadi as ca
 import numpy as np
 import pytest
+from schedules import references_at_rest
 
-from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.model import load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig
 from nao_locomotion.mpc.ocp import N_PARAM, P_SIDE_W, P_VEL, P_YAW
@@ -51,13 +51,5 @@ def test_forward_and_sideways_are_weighted_in_the_heading_frame(mpc, yaw):
     ((0.0, 0.0, 0.0), W_FORWARD), ((0.3, 0.0, 0.5), W_FORWARD), ((0.0, SPEED, 0.0), W_SIDE),
     ((0.2, -0.05, 0.0), W_SIDE), ((0.0, 0.025, 0.0), (W_FORWARD + W_SIDE) / 2)])
 def test_the_sideways_weight_follows_the_lateral_command(mpc, command, weight):
-    nodes = 6
-    schedule = ContactSchedule(0.0, 0.02, np.ones((nodes, 2)), np.zeros((nodes, 2)),
-                               np.zeros((nodes, 2)))
-    soles = (np.array([[0.0, 0.05, 0.0], [0.0, -0.05, 0.0]]), np.zeros(2),
-             np.tile([0.0, 0.0, 1.0], (2, 1)))
-    refs = mpc.references
-    refs.reset()
-    p = refs.stage_references(0.0, schedule, command, np.array([0.0, 0.0, 0.3]),
-                              np.zeros(3), 0.0, soles)
+    p = references_at_rest(mpc, command)
     np.testing.assert_allclose(p[:, P_SIDE_W] ** 2, weight)

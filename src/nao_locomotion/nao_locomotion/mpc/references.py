@@ -189,12 +189,8 @@ class ReferenceGenerator:
         p[:, P_SWING_VZ] = schedule.swing_vz * (1 - schedule.contact)
         p[:, P_VEL.start:P_VEL.start + 2] = v_world
         p[:, P_ANG_MOM.start + 2] = self.yaw_inertia * wz
-        straight, sideways = self.side_momentum_weights
-        share = min(1.0, abs(vy) / self.side_momentum_speed)
-        p[:, P_SIDE_W] = np.sqrt(straight + (sideways - straight) * share)
-        still, walking = self.arm_velocity_weights
-        share = min(1.0, abs(vx) / self.arm_swing_speed)
-        p[:, P_ARM_W] = np.sqrt(still + (walking - still) * share)
+        p[:, P_SIDE_W] = _weight_root(self.side_momentum_weights, vy, self.side_momentum_speed)
+        p[:, P_ARM_W] = _weight_root(self.arm_velocity_weights, vx, self.arm_swing_speed)
         p[:, P_COM_XY] = com_path
         p[:, P_BASE_Z] = self.base_height
         p[:, P_YAW] = yaws
@@ -302,6 +298,13 @@ class ReferenceGenerator:
                      + self.toe_length * abs(np.sin(yaw - other_yaw)))
         rel[1] = side * np.clip(side * rel[1], clearance, nominal + self.max_extra_width)
         return other_xy + _rot_z(mid) @ rel, yaw
+
+
+def _weight_root(weights: tuple[float, float], command: float, full: float) -> float:
+    """√w of a weight going linearly from ``weights[0]`` at a zero ``command`` to
+    ``weights[1]`` at |command| ≥ ``full``."""
+    share = min(1.0, abs(command) / full)
+    return float(np.sqrt(weights[0] + (weights[1] - weights[0]) * share))
 
 
 def _wrap(angle: float) -> float:
