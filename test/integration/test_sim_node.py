@@ -384,6 +384,9 @@ def test_lockstep_waits_for_a_silent_controller_only_up_to_the_timeout(start_nod
     # The test's plan publisher exists but never answers.
     sim = start_sim(start_node, "pacing:=lockstep", "lockstep_timeout:=0.25")
     assert wait_for(lambda: "lockstep: no plan" in sim.output(), 30.0), sim.output()
+    # From the first /clock the test has: before it sim_time() is -1, and the 0.16 s the
+    # world then ran read as 1.16 s (the flaky failures of this test).
+    assert wait_for(lambda: controller.sim_time() >= 0.0, 30.0)
     t0, wall0 = controller.sim_time(), time.monotonic()
     time.sleep(2.0)
     advanced = controller.sim_time() - t0
