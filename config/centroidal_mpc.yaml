@@ -87,6 +87,14 @@ centroidal_mpc:
     capture_growth_bias_time: 1.0
     # the lateral capture_growth_deadband widens by this times the sideways command |v_y| (the side-stepping sway) [s]
     capture_growth_sway_time: 0.2
+    # a push is detected when the counted capture-point error (beyond the deadband) stays at least this for capture_growth_onset; only then does the growth act [m]
+    capture_growth_trigger: 0.035
+    # how long the counted error stays at or above capture_growth_trigger to be a push (not a one-tick velocity spike) [s]
+    capture_growth_onset: 0.04
+    # the growth acts this long after the last detected push (the swing in progress and the recovery steps) [s]
+    capture_growth_hold: 0.8
+    # then its share falls linearly to 0 over this [s]
+    capture_growth_decay: 0.4
     # the CoM reference is kept within this of the estimate [m]
     com_reference_slack: 0.03
     # planned joint speeds stay within this fraction of the URDF limits (headroom for the low level's feedback) [dimensionless]

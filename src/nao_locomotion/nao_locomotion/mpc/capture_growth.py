@@ -18,12 +18,22 @@ heading frame counts, and the growth factor stops at ``max_growth``. Walking sid
 the CoM sways far more (±5 cm of error at 0.15 m/s, against ±2 cm walking forward), so
 the lateral deadband widens by ``sway_time`` |v_y|.
 
+Beyond the deadband the walk's own sway still reaches a few centimetres (3.3 cm for two
+ticks walking 0.35 m/s with the arms swinging) and the estimated velocity spikes for a
+tick at impacts (8 cm of error turning on the spot); grown ×9 those threw footholds and
+robots. So the growth acts only once a push is detected: the counted error has stayed at
+or above ``trigger`` for ``onset`` s (a 15 N push while walking: 4–7 cm for 0.1 s). It
+keeps acting for ``hold`` s after the error last stood above the trigger (the swing in
+progress and the recovery steps after it), then its share falls linearly to 0 over
+``decay`` s.
+
 Frames: world x/y (m, m/s) in, heading frame for the deadband, world x/y (m) out.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -31,6 +41,24 @@ import numpy as np
 def _rot_z(yaw: float) -> np.ndarray:
     c, s = np.cos(yaw), np.sin(yaw)
     return np.array([[c, -s], [s, c]])
+
+
+@dataclass
+class GrowthMemory:
+    """What the growth term remembers between ticks.
+
+    Attributes:
+        bias: the capture-point error's mean (2,), heading frame (m).
+        over: time (s) the counted error has stood at or above the trigger, −1 when below.
+        quiet: time (s) since a push was last detected (inf: none since the reset).
+    """
+
+    bias: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    over: float = -1.0
+    quiet: float = math.inf
+
+    def copy(self) -> GrowthMemory:
+        return GrowthMemory(self.bias.copy(), self.over, self.quiet)
 
 
 @dataclass(frozen=True)
@@ -45,6 +73,9 @@ class CaptureGrowth:
         bias_time (s): time constant of the error's mean (``capture_growth_bias_time``).
         sway_time (s): lateral deadband widening per m/s of sideways command
             (``capture_growth_sway_time``).
+        trigger (m), onset (s), hold (s), decay (s): the push detection
+            (``capture_growth_trigger``, ``_onset``, ``_hold``, ``_decay``); trigger 0 and
+            onset 0: every counted error acts.
     """
 
     gain: float
@@ -52,22 +83,34 @@ class CaptureGrowth:
     max_growth: float
     bias_time: float
     sway_time: float = 0.0
+    trigger: float = 0.0
+    onset: float = 0.0
+    hold: float = 0.0
+    decay: float = 0.0
 
-    def deviation(self, error: np.ndarray, bias: np.ndarray, yaw: float, elapsed: float,
-                  side_speed: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
-        """(counted error (2,), world, m; the new mean (2,), heading frame, m) of the
-        capture-point ``error`` (2,), world (m): its part beyond the deadband per axis of
-        the heading ``yaw`` (rad) after the mean ``bias`` is taken off; the mean moves
-        over the ``elapsed`` s since the last call, the innovation clipped to the
+    def deviation(self, error: np.ndarray, memory: GrowthMemory, yaw: float, elapsed: float,
+                  side_speed: float = 0.0) -> tuple[np.ndarray, GrowthMemory]:
+        """(acting error (2,), world, m; the new memory) of the capture-point ``error``
+        (2,), world (m): its part beyond the deadband per axis of the heading ``yaw``
+        (rad) after the mean is taken off, times the push gate's share (0..1); the mean
+        moves over the ``elapsed`` s since the last call, the innovation clipped to the
         deadband. ``side_speed``: the command's v_y (m/s, heading frame).
         """
         heading = _rot_z(yaw)
-        local = heading.T @ np.asarray(error) - bias
+        local = heading.T @ np.asarray(error) - memory.bias
         band = np.array([self.deadband, self.deadband + self.sway_time * abs(side_speed)])
         share = min(1.0, elapsed / self.bias_time)
-        bias = bias + share * np.clip(local, -band, band)
         beyond = np.sign(local) * np.maximum(np.abs(local) - band, 0.0)
-        return heading @ beyond, bias
+        if float(np.linalg.norm(beyond)) >= self.trigger:
+            over = 0.0 if memory.over < 0.0 else memory.over + elapsed
+        else:
+            over = -1.0
+        quiet = 0.0 if over >= self.onset - 1e-9 else memory.quiet + elapsed
+        late = quiet - self.hold
+        gate = 1.0 if late <= 0.0 else max(0.0, 1.0 - late / self.decay) if self.decay > 0 \
+            else 0.0
+        bias = memory.bias + share * np.clip(local, -band, band)
+        return heading @ (gate * beyond), GrowthMemory(bias, over, quiet)
 
     def shift(self, deviation: np.ndarray, omega: float, time_to_touchdown: float
               ) -> np.ndarray:

@@ -127,7 +127,9 @@ class CentroidalMPC:
             arm_swing_speed=cfg.arm_swing_speed,
             growth=CaptureGrowth(cfg.capture_growth_gain, cfg.capture_growth_deadband,
                                  cfg.capture_growth_max, cfg.capture_growth_bias_time,
-                                 cfg.capture_growth_sway_time)
+                                 cfg.capture_growth_sway_time, cfg.capture_growth_trigger,
+                                 cfg.capture_growth_onset, cfg.capture_growth_hold,
+                                 cfg.capture_growth_decay)
             if cfg.capture_growth_gain > 0.0 else None)
 
     # ---- API -------------------------------------------------------------------------

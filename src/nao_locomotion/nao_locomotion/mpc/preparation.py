@@ -110,4 +110,4 @@ class Preparation:
 
 def copy_reference_state(state: ReferenceState | None) -> ReferenceState | None:
     return None if state is None else ReferenceState(state.com_xy.copy(), state.yaw, state.t,
-                                                  state.capture_bias.copy())
+                                                  state.capture.copy())

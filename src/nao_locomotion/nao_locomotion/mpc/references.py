@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
-from nao_locomotion.mpc.capture_growth import CaptureGrowth, capture_error
+from nao_locomotion.mpc.capture_growth import CaptureGrowth, GrowthMemory, capture_error
 from nao_locomotion.mpc.ocp import (
     N_PARAM,
     P_ANG_MOM,
@@ -68,13 +68,13 @@ FALLBACK_SWING_TIME = 0.3
 
 @dataclass
 class ReferenceState:
-    """What the reference generator remembers between ticks (``capture_bias``: the
-    capture-point error's mean, heading frame, m; :class:`CaptureGrowth`)."""
+    """What the reference generator remembers between ticks (``capture``: the growth
+    term's error mean and push gate, :class:`CaptureGrowth`)."""
 
     com_xy: np.ndarray
     yaw: float
     t: float
-    capture_bias: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    capture: GrowthMemory = field(default_factory=GrowthMemory)
 
 
 def _rot_z(yaw: float) -> np.ndarray:
@@ -201,8 +201,8 @@ class ReferenceGenerator:
         deviation = np.zeros(2)
         if self.growth is not None:
             error = capture_error(com[:2], com_velocity[:2], st.com_xy, v_world[0], omega)
-            deviation, st.capture_bias = self.growth.deviation(error, st.capture_bias,
-                                                               st.yaw, elapsed, vy)
+            deviation, st.capture = self.growth.deviation(error, st.capture, st.yaw,
+                                                          elapsed, vy)
         self.footholds = np.full((2, 3), np.nan)
         swings = sorted((start, foot, touchdown) for foot in range(2)
                         for start, touchdown in schedule.swings(foot))
