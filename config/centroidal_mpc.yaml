@@ -78,7 +78,7 @@ centroidal_mpc:
     # capture-point feedback gain of the foothold (1 = full) [dimensionless]
     capture_gain: 1.0
     # share of the capture-point error's growth e (e^{ω t_td} - 1) until the next touchdown added to its foothold (0 = off, 1 = the linear pendulum's) [dimensionless]
-    capture_growth_gain: 0.0
+    capture_growth_gain: 1.0
     # per heading axis, the part of the capture-point error (from its mean) that does not grow the foothold: unpushed sway and noise [m]
     capture_growth_deadband: 0.02
     # upper bound of the growth factor e^{ω t_td} [dimensionless]
@@ -88,13 +88,13 @@ centroidal_mpc:
     # the lateral capture_growth_deadband widens by this times the sideways command |v_y| (the side-stepping sway) [s]
     capture_growth_sway_time: 0.2
     # a push is detected when the counted capture-point error (beyond the deadband) stays at least this for capture_growth_onset; only then does the growth act [m]
-    capture_growth_trigger: 0.035
+    capture_growth_trigger: 0.04
     # how long the counted error stays at or above capture_growth_trigger to be a push (not a one-tick velocity spike) [s]
     capture_growth_onset: 0.04
     # the growth acts this long after the last detected push (the swing in progress and the recovery steps) [s]
-    capture_growth_hold: 0.8
+    capture_growth_hold: 1.5
     # then its share falls linearly to 0 over this [s]
-    capture_growth_decay: 0.4
+    capture_growth_decay: 0.5
     # the CoM reference is kept within this of the estimate [m]
     com_reference_slack: 0.03
     # planned joint speeds stay within this fraction of the URDF limits (headroom for the low level's feedback) [dimensionless]

@@ -141,9 +141,9 @@ def test_walking_sideways_the_lateral_deadband_widens():
     assert wider == pytest.approx([0.04, 0.08 - 0.05], abs=1e-12)
 
 
-# The push gate of the defaults: 3.5 cm beyond the deadband for 40 ms (three ticks), held
-# 0.8 s after the last such tick, then closing over 0.4 s.
-GATE = (0.035, 0.04, 0.8, 0.4)
+# The push gate of the defaults: 4 cm beyond the deadband for 40 ms (three ticks), held
+# 1.5 s after the last such tick, then closing over 0.5 s.
+GATE = (0.04, 0.04, 1.5, 0.5)
 
 
 def foothold_shifts(errors, gate=GATE, deadband=0.02):
@@ -168,7 +168,7 @@ def test_a_one_tick_velocity_spike_moves_no_foothold():
 
 
 def test_sway_beyond_the_deadband_but_below_the_trigger_moves_no_foothold():
-    sway = [(0.0, 0.05)] * 8   # 3 cm beyond the 2 cm deadband for 0.16 s
+    sway = [(0.0, 0.055)] * 8   # 3.5 cm beyond the 2 cm deadband for 0.16 s
     assert np.abs(foothold_shifts(sway)).max() == 0.0
     assert np.abs(foothold_shifts(sway, gate=(0.0, 0.0, 0.0, 0.0))[0]).max() > 0.05
 
@@ -187,15 +187,15 @@ def test_after_a_push_the_growth_holds_then_decays():
     growth = CaptureGrowth(1.0, 0.02, 10.0, 1e9, 0.0, *GATE)
     memory = GrowthMemory()
     for _ in range(3):   # detected
-        _, memory = growth.deviation(np.array([0.07, 0.0]), memory, 0.0, DT)
+        _, memory = growth.deviation(np.array([0.08, 0.0]), memory, 0.0, DT)
     shares = []
-    for _ in range(70):  # then 1 cm beyond the deadband, below the trigger, for 1.4 s
+    for _ in range(110):  # then 1 cm beyond the deadband, below the trigger, for 2.2 s
         acting, memory = growth.deviation(np.array([0.03, 0.0]), memory, 0.0, DT)
         shares.append(acting[0] / 0.01)
-    t = DT * np.arange(1, 71)   # since the last detection
-    expected = np.clip(1.0 - (t - 0.8) / 0.4, 0.0, 1.0)
+    t = DT * np.arange(1, 111)   # since the last detection
+    expected = np.clip(1.0 - (t - 1.5) / 0.5, 0.0, 1.0)
     assert shares == pytest.approx(expected, abs=1e-6)
-    assert shares[39] == pytest.approx(1.0) and shares[-1] == 0.0
+    assert shares[74] == pytest.approx(1.0) and shares[-1] == 0.0
 
 
 def test_the_gate_is_part_of_the_reference_state():
@@ -204,7 +204,7 @@ def test_the_gate_is_part_of_the_reference_state():
     omega = np.sqrt(GRAVITY / HEIGHT)
     for k in range(3):
         ref.stage_references(k * DT, schedule(k * DT, SWING_NODES - k), (0.0, 0.0, 0.0),
-                             np.r_[0.0, 0.0, HEIGHT], np.r_[0.0, 0.07 * omega, 0.0], 0.0,
+                             np.r_[0.0, 0.0, HEIGHT], np.r_[0.0, 0.08 * omega, 0.0], 0.0,
                              SOLES)
     copied = copy_reference_state(ref.state)
     assert copied is not None and copied.capture.quiet == 0.0

@@ -18,14 +18,14 @@ heading frame counts, and the growth factor stops at ``max_growth``. Walking sid
 the CoM sways far more (±5 cm of error at 0.15 m/s, against ±2 cm walking forward), so
 the lateral deadband widens by ``sway_time`` |v_y|.
 
-Beyond the deadband the walk's own sway still reaches a few centimetres (3.3 cm for two
-ticks walking 0.35 m/s with the arms swinging) and the estimated velocity spikes for a
-tick at impacts (8 cm of error turning on the spot); grown ×9 those threw footholds and
+Beyond the deadband the walk's own sway still reaches a few centimetres (up to 3.7 cm
+for three ticks in 45 unpushed walks, nao, seeds 0–2) and the estimated velocity spikes
+for a tick at impacts (up to 9.6 cm of error); grown up to ×9, those threw footholds and
 robots. So the growth acts only once a push is detected: the counted error has stayed at
-or above ``trigger`` for ``onset`` s (a 15 N push while walking: 4–7 cm for 0.1 s). It
-keeps acting for ``hold`` s after the error last stood above the trigger (the swing in
-progress and the recovery steps after it), then its share falls linearly to 0 over
-``decay`` s.
+or above ``trigger`` for ``onset`` s (pushes of 15–30 N while walking: 4–9 cm for 0.1 s,
+detected 0.1–0.2 s after the push began). It keeps acting for ``hold`` s after the last
+detection (the swing in progress and the recovery steps after it), then its share falls
+linearly to 0 over ``decay`` s.
 
 Frames: world x/y (m, m/s) in, heading frame for the deadband, world x/y (m) out.
 """

@@ -105,7 +105,7 @@ class MpcConfig:
                                 0.0, 0.3)
     capture_gain: float = param(1.0, ONE, "capture-point feedback gain of the foothold (1 = full)",
                                 0.0, 3.0)
-    capture_growth_gain: float = param(0.0, ONE, "share of the capture-point error's growth "
+    capture_growth_gain: float = param(1.0, ONE, "share of the capture-point error's growth "
                                        "e (e^{ω t_td} - 1) until the next touchdown added to "
                                        "its foothold (0 = off, 1 = the linear pendulum's)",
                                        0.0, 3.0)
@@ -121,17 +121,17 @@ class MpcConfig:
     capture_growth_sway_time: float = param(0.2, "s", "the lateral capture_growth_deadband "
                                             "widens by this times the sideways command "
                                             "|v_y| (the side-stepping sway)", 0.0, 10.0)
-    capture_growth_trigger: float = param(0.035, "m", "a push is detected when the counted "
+    capture_growth_trigger: float = param(0.04, "m", "a push is detected when the counted "
                                           "capture-point error (beyond the deadband) stays "
                                           "at least this for capture_growth_onset; only "
                                           "then does the growth act", 0.0, 0.5)
     capture_growth_onset: float = param(0.04, "s", "how long the counted error stays at or "
                                         "above capture_growth_trigger to be a push (not a "
                                         "one-tick velocity spike)", 0.0, 1.0)
-    capture_growth_hold: float = param(0.8, "s", "the growth acts this long after the last "
+    capture_growth_hold: float = param(1.5, "s", "the growth acts this long after the last "
                                        "detected push (the swing in progress and the "
                                        "recovery steps)", 0.0, 10.0)
-    capture_growth_decay: float = param(0.4, "s", "then its share falls linearly to 0 over "
+    capture_growth_decay: float = param(0.5, "s", "then its share falls linearly to 0 over "
                                         "this", 0.0, 10.0)
     com_reference_slack: float = param(0.03, "m", "the CoM reference is kept within this of the "
                                        "estimate", 0.0, 1.0)
