@@ -106,11 +106,15 @@ class CaptureGrowth:
         else:
             over = -1.0
         quiet = 0.0 if over >= self.onset - 1e-9 else memory.quiet + elapsed
-        late = quiet - self.hold
-        gate = 1.0 if late <= 0.0 else max(0.0, 1.0 - late / self.decay) if self.decay > 0 \
-            else 0.0
         bias = memory.bias + share * np.clip(local, -band, band)
-        return heading @ (gate * beyond), GrowthMemory(bias, over, quiet)
+        return heading @ (self._gate(quiet) * beyond), GrowthMemory(bias, over, quiet)
+
+    def _gate(self, quiet: float) -> float:
+        """The growth's share (0..1) ``quiet`` s after the last detected push."""
+        late = quiet - self.hold
+        if late <= 0.0:
+            return 1.0
+        return max(0.0, 1.0 - late / self.decay) if self.decay > 0.0 else 0.0
 
     def shift(self, deviation: np.ndarray, omega: float, time_to_touchdown: float
               ) -> np.ndarray:
