@@ -75,13 +75,22 @@ def test_steps_in_place_without_falling(start_node, observer_factory):
 
 
 def test_walks_forward_at_least_60_percent_of_the_command(start_node, observer_factory):
-    speed, t_start, t_end = 0.2, 1.0, 6.0
+    speed, t_start, walk = 0.2, 1.0, 5.0
     observer = observer_factory(lambda t: (speed if t >= t_start else 0.0, 0.0, 0.0))
     start_stack(start_node)
-    end = _run_until(observer, t_end)
+    t0 = observer.wait_control(STARTUP)
+    # Measured from when the stack had the command (the gait scheduler's filtered command
+    # left zero): on a loaded machine this test's own thread can publish it late in sim
+    # time, and lockstep does not wait for it.
+    assert wait_for(lambda: any(vx > 0.0 for _, vx in observer.filtered),
+                    WALL_PER_SIM_SECOND * (t_start + 2.0), period=0.1), "no command arrived"
+    with observer.lock:
+        t_go = next(t for t, vx in observer.filtered if vx > 0.0)
+    end = _run_until(observer, t_go - t0 + walk)
     assert not observer.fallen
-    distance = observer.position_at(end)[0] - observer.position_at(end - t_end + t_start)[0]
-    assert distance >= 0.6 * speed * (t_end - t_start), f"walked {distance:.3f} m"
+    distance = observer.position_at(end)[0] - observer.position_at(t_go)[0]
+    assert distance >= 0.6 * speed * walk, \
+        f"walked {distance:.3f} m; the command arrived {t_go - t0 - t_start:.2f} s late"
 
 
 def test_over_speed_is_clamped_then_stops_and_starts_again(start_node, observer_factory):
