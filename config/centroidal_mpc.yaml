@@ -37,6 +37,8 @@ centroidal_mpc:
     node0_height_correction: 0.2
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]
     node0_tilt_correction: 2.0
+    # time constant of the floor plane (the stance soles' measured normal, through their origins) a swing sole is steered parallel to and lands on at its foothold (0: a level floor at z = 0, docs/walking.md 'Model error') [s]
+    floor_time: 0.2
     # weight of the forward and vertical linear momentum (reference heading frame) to m times the command, and of the sideways one on a command without v_y [(kg m/s)^-2]
     w_linear_momentum: 10.0
     # weight of the sideways linear momentum (reference heading frame) to m times the command while walking sideways at lateral_momentum_speed or more (w_linear_momentum at none, linear in between): the CoM's lateral velocity swings about the command every step, and at 10 the plan narrowed the side steps to damp that sway [(kg m/s)^-2]

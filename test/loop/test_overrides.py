@@ -11,7 +11,7 @@ from nao_locomotion.parameters import ParameterError
 
 @pytest.mark.parametrize("text, value", [("3", 3), ("-1", -1), ("0.5", 0.5), ("1e-5", 1e-5),
                                          ("true", True), ("False", False),
-                                         ("stiffness", "stiffness")])
+                                         ("stiffness", "stiffness"), ("0.9,1", [0.9, 1])])
 def test_values_are_typed_as_written(text, value):
     parsed = parse_value(text)
     assert parsed == value and type(parsed) is type(value)

@@ -21,7 +21,9 @@ TOUCHDOWN = 15  #: node at which the left sole lands (swing over nodes 0 … 14)
 
 @pytest.fixture(scope="module")
 def mpc():
-    return CentroidalMPC(MpcConfig(horizon_nodes=N, horizon_dt=DT))
+    # The floor level at z = 0 (floor_time 0): the states here lift the whole robot, its
+    # stance sole too, which the floor plane would follow (test_floor_plane.py).
+    return CentroidalMPC(MpcConfig(horizon_nodes=N, horizon_dt=DT, floor_time=0.0))
 
 
 def swing_schedule():

@@ -31,7 +31,10 @@ class OverrideError(ValueError):
 
 
 def parse_value(text: str):
-    """``"3"`` → 3, ``"0.5"`` → 0.5, ``"true"``/``"false"`` → bool, anything else as is."""
+    """``"3"`` → 3, ``"0.5"`` → 0.5, ``"true"``/``"false"`` → bool, ``"0.9,0.9"`` → a
+    list of those (e.g. ``sim.friction_range=0.9,0.9``), anything else as is."""
+    if "," in text:
+        return [parse_value(part) for part in text.split(",")]
     for cast in (int, float):
         try:
             return cast(text)

@@ -128,7 +128,7 @@ class CentroidalMPC:
             growth=CaptureGrowth(cfg.capture_growth_gain, cfg.capture_growth_deadband,
                                  cfg.capture_growth_max, cfg.capture_growth_bias_time,
                                  cfg.capture_growth_sway_time)
-            if cfg.capture_growth_gain > 0.0 else None)
+            if cfg.capture_growth_gain > 0.0 else None, floor_time=cfg.floor_time)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -109,5 +109,6 @@ class Preparation:
 
 
 def copy_reference_state(state: ReferenceState | None) -> ReferenceState | None:
-    return None if state is None else ReferenceState(state.com_xy.copy(), state.yaw, state.t,
-                                                  state.capture_bias.copy())
+    return None if state is None else ReferenceState(
+        state.com_xy.copy(), state.yaw, state.t, state.capture_bias.copy(),
+        None if state.floor is None else state.floor.copy())

@@ -18,8 +18,10 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
   off its side (see :meth:`ReferenceGenerator._reachable`; the stance sole of a later
   swing in the horizon is at its own planned foothold), weighted over swing progress
   ≥ ``foothold_window`` and at touchdown; the yaw target ψ(k_td) is weighted over the whole swing;
-* swing height reference z_ref_k integrated backwards from z = 0 at touchdown, for the
-  optional height feedback of the v_z row; the sole normal's reference is flat (0);
+* swing height reference z_ref_k integrated backwards from the floor's height at the
+  foothold at touchdown, for the optional height feedback of the v_z row; the sole
+  normal's reference is the floor's (:mod:`~nao_locomotion.mpc.floor_plane`: the plane of
+  the stance soles' measured normal; with ``floor_time`` 0 level, the floor at z = 0);
 * node 0 (the measured state, fixed in the QP): the height and tilt references are moved
   towards the measured sole so that their feedback asks at most ``node0_height`` m/s and
   ``node0_tilt`` rad/s. Node 0's joint speeds are pinned by the measured momentum and the
@@ -36,6 +38,7 @@ import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc.capture_growth import CaptureGrowth, capture_error
+from nao_locomotion.mpc.floor_plane import FloorPlane, follow_floor
 from nao_locomotion.mpc.ocp import (
     N_PARAM,
     P_ANG_MOM,
@@ -69,12 +72,14 @@ FALLBACK_SWING_TIME = 0.3
 @dataclass
 class ReferenceState:
     """What the reference generator remembers between ticks (``capture_bias``: the
-    capture-point error's mean, heading frame, m; :class:`CaptureGrowth`)."""
+    capture-point error's mean, heading frame, m; :class:`CaptureGrowth`; ``floor``: the
+    floor plane, None while it is taken as level)."""
 
     com_xy: np.ndarray
     yaw: float
     t: float
     capture_bias: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    floor: FloorPlane | None = None
 
 
 def _rot_z(yaw: float) -> np.ndarray:
@@ -105,6 +110,8 @@ class ReferenceGenerator:
             ``max_foot_yaw``, ``swing_z_gain``, ``swing_tilt_gain``,
             ``node0_height_correction``, ``node0_tilt_correction``, ``side_step_lead``.
         growth: the foothold's capture-point growth term (None: none).
+        floor_time: time constant (s) of the floor plane the swing soles land on (the
+            MpcConfig ``floor_time``; 0: a level floor at z = 0).
     """
 
     mass: float
@@ -132,6 +139,7 @@ class ReferenceGenerator:
     arm_velocity_weights: tuple[float, float] = (0.01, 0.01)
     arm_swing_speed: float = 0.2
     growth: CaptureGrowth | None = None
+    floor_time: float = 0.0
     state: ReferenceState | None = None
 
     def reset(self):
@@ -158,7 +166,7 @@ class ReferenceGenerator:
                 the estimate's soles: (2, 3) origins (m), (2,) yaws (rad), (2, 3) unit
                 normals (world).
         """
-        positions, sole_yaws, _ = soles
+        positions, sole_yaws, normals = soles
         vx, vy, wz = (float(c) for c in command)
         n1, dt = schedule.contact.shape[0], schedule.dt
         centre = np.mean([positions[f, :2] + _rot_z(sole_yaws[f]) @ self.corner_centre
@@ -168,6 +176,9 @@ class ReferenceGenerator:
         st = self.state
         elapsed = float(np.clip(t - st.t, 0.0, MAX_TICK_GAP))
         st.t = t
+        if self.floor_time > 0.0:
+            st.floor = follow_floor(st.floor, positions, normals, schedule.contact[0] > 0.5,
+                                    elapsed, self.floor_time)
         st.yaw = float(yaw + np.clip(_wrap(st.yaw + wz * elapsed - yaw), -self.yaw_slack,
                                      self.yaw_slack))
         moving = abs(vx) + abs(vy) + abs(wz) > 1e-6
@@ -196,6 +207,8 @@ class ReferenceGenerator:
         p[:, P_YAW] = yaws
         n_stance = np.maximum(schedule.contact.sum(axis=1), 1.0)
         p[:, P_FORCE_Z] = schedule.contact * (self.mass * GRAVITY / (4.0 * n_stance))[:, None]
+        if st.floor is not None:
+            p[:, P_TILT_REF] = np.tile(st.floor.normal[:2], 2)
         omega = np.sqrt(GRAVITY / max(float(com[2]), MIN_COM_HEIGHT))
         capture = self.capture_gain * (com_velocity[:2] - v_world[0]) / omega
         deviation = np.zeros(2)
@@ -215,13 +228,14 @@ class ReferenceGenerator:
                 shift = self.growth.shift(deviation, omega, t_td)
             target, yaw_td = self._swing_foot(p, schedule, foot, start, touchdown,
                                               positions[foot], com_path, yaws, v_world,
-                                              capture + shift, standing[1 - foot])
+                                              capture + shift, standing[1 - foot], st.floor)
             standing[foot] = (target, yaw_td)
         return p
 
     def node0_feedback(self, p0, positions, normals):
-        """Node 0's height and tilt references (in ``p0``, in place) within the correction
-        limits of the measured swing soles: ``positions`` (2, 3) m, ``normals`` (2, 3)."""
+        """Node 0's height and tilt references (in ``p0``, in place: moved from the
+        stage's towards the measured swing soles until their feedback asks at most the
+        correction limits): ``positions`` (2, 3) m, ``normals`` (2, 3)."""
         heights, tilts = positions[:, 2], normals[:, :2]
         for foot in np.flatnonzero(p0[P_CONTACT] < 0.5):
             z = P_SWING_ZREF.start + foot
@@ -229,27 +243,22 @@ class ReferenceGenerator:
                 limit = self.node0_height / self.z_gain
                 p0[z] = heights[foot] - np.clip(heights[foot] - p0[z], -limit, limit)
             if self.tilt_gain > 0:
-                n = tilts[foot]
-                limit = self.node0_tilt / self.tilt_gain
-                scale = min(1.0, limit / max(float(np.linalg.norm(n)), 1e-12))
                 tilt = slice(P_TILT_REF.start + 2 * foot, P_TILT_REF.start + 2 * foot + 2)
-                p0[tilt] = n * (1.0 - scale)
+                error = tilts[foot] - p0[tilt]
+                limit = self.node0_tilt / self.tilt_gain
+                scale = min(1.0, limit / max(float(np.linalg.norm(error)), 1e-12))
+                p0[tilt] = tilts[foot] - error * scale
 
     def _swing_foot(self, p, schedule, foot, start, touchdown, position, com_path, yaws,
-                    v_world, capture, other):
-        """Fill one swing's rows of ``p``; returns its foothold (x, y) and yaw."""
+                    v_world, capture, other, floor):
+        """Fill one swing's rows of ``p``; returns its foothold (x, y) and yaw. It lands
+        on ``floor`` (None: z = 0)."""
         dt = schedule.dt
         contact = schedule.contact[:, foot]
         progress = schedule.swing_progress[:, foot]
         vz = schedule.swing_vz[:, foot] * (1 - contact)
         n1 = len(contact)
-        zref = p[:, P_SWING_ZREF.start + foot]
-        if touchdown is not None:
-            zref[start:touchdown] = -np.cumsum(vz[start:touchdown][::-1])[::-1] * dt
-            td = touchdown
-        else:
-            zref[start:] = position[2] + np.r_[0.0, np.cumsum(vz[start:-1])] * dt
-            td = n1 - 1
+        td = touchdown if touchdown is not None else n1 - 1
         end = touchdown if touchdown is not None else n1
         rate = np.diff(progress[start:start + 2]).item() if end - start > 1 else 0.0
         t_swing = dt / rate if rate > 1e-6 else FALLBACK_SWING_TIME
@@ -263,6 +272,12 @@ class ReferenceGenerator:
         target = (com_path[td] + heading @ (self.sole_offsets[foot] + np.array([0.0, lead]))
                   + v_world[td] * t_swing / 2 + capture)
         target, yaw_td = self._reachable(foot, target, float(yaws[td]), other)
+        zref = p[:, P_SWING_ZREF.start + foot]
+        if touchdown is not None:
+            z_td = 0.0 if floor is None else floor.height_at(target)
+            zref[start:touchdown] = z_td - np.cumsum(vz[start:touchdown][::-1])[::-1] * dt
+        else:
+            zref[start:] = position[2] + np.r_[0.0, np.cumsum(vz[start:-1])] * dt
         window = [j for j in range(start, td) if progress[j] >= self.foothold_window]
         if touchdown is not None:
             window.append(touchdown)

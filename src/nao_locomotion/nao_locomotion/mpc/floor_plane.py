@@ -1,0 +1,72 @@
+"""The floor under the stance soles, from their measured orientation: where a swing lands.
+
+The estimator's world is level (z along gravity, from the IMU), its floor the plane z = 0
+under the stance soles. A sloped floor is not: a stance sole standing flat on it is tilted
+by the slope, in the estimate too (IMU attitude + leg kinematics). A swing sole steered
+level and down to z = 0 then lands on its edge and early or late, by the slope times the
+step (2.7° and a 10 cm step: 2.7° of tilt and 4.7 mm).
+
+:class:`FloorPlane` holds the plane through the stance soles' origins whose normal is their
+measured normal, low-pass filtered (``time_constant``) so that a sole rolling for a moment
+on its edge does not tilt it. The references steer a swing sole's normal to it and end its
+height profile on it at the foothold (:mod:`~nao_locomotion.mpc.references`).
+No ground truth: the soles' poses are those of the estimate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Steepest floor the plane takes (rad): beyond it a sole is not standing flat.
+MAX_SLOPE = np.radians(15.0)
+
+
+@dataclass
+class FloorPlane:
+    """A plane through ``point`` (3,) m with unit ``normal`` (3,) (world, z up)."""
+
+    normal: np.ndarray
+    point: np.ndarray
+
+    def height_at(self, xy: np.ndarray) -> float:
+        """Height z (m) of the plane at world ``xy`` (2,) m."""
+        n = self.normal
+        return float(self.point[2] - (n[0] * (xy[0] - self.point[0])
+                                      + n[1] * (xy[1] - self.point[1])) / n[2])
+
+    def copy(self) -> FloorPlane:
+        return FloorPlane(self.normal.copy(), self.point.copy())
+
+
+def _clamped(normal: np.ndarray) -> np.ndarray:
+    """``normal`` made unit, z up, and tilted at most ``MAX_SLOPE`` from e_z."""
+    n = normal / max(float(np.linalg.norm(normal)), 1e-12)
+    tilt = float(np.linalg.norm(n[:2]))
+    if n[2] <= 0.0 or tilt > np.sin(MAX_SLOPE):
+        scale = np.sin(MAX_SLOPE) / max(tilt, 1e-12)
+        n = np.r_[n[:2] * scale, np.cos(MAX_SLOPE)]
+    return n
+
+
+def follow_floor(plane: FloorPlane | None, positions: np.ndarray, normals: np.ndarray,
+                 stance: np.ndarray, elapsed: float, time_constant: float) -> FloorPlane:
+    """The plane after ``elapsed`` s (``plane`` None: the first sample, taken as is).
+
+    Args:
+        positions / normals: (2, 3) measured sole origins (m) and unit normals (world).
+        stance: (2,) which soles stand (node 0 of the schedule); none: the plane stays.
+        time_constant: of the normal's first-order filter (s, > 0).
+    """
+    stance = np.asarray(stance, dtype=bool)
+    if not stance.any():
+        if plane is not None:
+            return plane
+        stance = np.ones(2, dtype=bool)
+    measured = _clamped(normals[stance].mean(axis=0))
+    point = positions[stance].mean(axis=0)
+    if plane is None:
+        return FloorPlane(measured, point)
+    share = min(1.0, elapsed / time_constant)
+    return FloorPlane(_clamped(plane.normal + (measured - plane.normal) * share), point)
