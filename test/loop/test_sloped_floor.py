@@ -1,0 +1,53 @@
+"""Turning on the spot on an erroneous plant whose floor slopes (in-process lockstep on the
+``nao`` profile, estimated state, judged by MuJoCo ground truth).
+
+Plant seed 1 draws a 2.7° slope (with friction 0.76, ±10 % link masses and CoM, the 4 mm
+uneven floor). With the swing soles steered level and down to z = 0 (``floor_time`` 0, as
+before) they landed on their edges, 8.9° from the floor on average against 3.2° on the
+level floor, the stance soles then rolled (loaded sole tilt p95 17°) and the robot fell at
+3.5 s. Landing parallel to the stance soles' floor and at its height (the default), the
+loaded soles stand within 2.5° of the floor (p95) and it turns on (docs/walking.md,
+"Model error: the sloped floor").
+"""
+
+import numpy as np
+import pytest
+
+from nao_locomotion.loop.overrides import loop_params
+from nao_locomotion.loop.scenarios import SCENARIOS
+from nao_locomotion.loop.stack_loop import StackLoop
+from nao_locomotion.model import SOLE_FRAMES
+
+pytestmark = pytest.mark.timeout(600)
+
+DURATION = 5.0  #: s of turning at 1 rad/s
+LOADED = 20.0  #: N of true normal force from which a sole counts as standing
+
+
+def turn(settings):
+    """(fell, 95th percentile of the loaded soles' tilt from the floor (deg))."""
+    scenario = SCENARIOS["turn_spot_left_1.0"].with_seed(0).shortened(DURATION)
+    loop = StackLoop(scenario.loop_params(loop_params(["sim.plant_seed=1", *settings],
+                                                      "nao")))
+    sites = [loop.sim.mj.site_id[s] for s in SOLE_FRAMES]
+    tilts: list[float] = []
+    for _ in range(round(scenario.duration / loop.params.control_period)):
+        record = loop.tick(scenario.request)
+        # MuJoCo's world is the floor's (the slope tilts gravity): z_sole · e_z.
+        zz = np.array([loop.sim.data.site_xmat[i][8] for i in sites])
+        loaded = record.true_sole_force_z > LOADED
+        tilts += np.degrees(np.arccos(np.clip(zz[loaded], -1.0, 1.0))).tolist()
+        if record.fallen:
+            return True, float(np.percentile(tilts, 95))
+    return False, float(np.percentile(tilts, 95))
+
+
+def test_landing_on_the_floor_plane_keeps_the_soles_flat_on_the_slope():
+    fell, tilt_p95 = turn([])
+    assert not fell
+    assert tilt_p95 < 4.0
+
+
+def test_landing_level_at_z_0_the_soles_roll_and_it_falls():
+    fell, tilt_p95 = turn(["mpc.floor_time=0"])
+    assert fell or tilt_p95 > 8.0
