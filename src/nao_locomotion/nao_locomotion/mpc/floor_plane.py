@@ -21,6 +21,10 @@ import numpy as np
 
 #: Steepest floor the plane takes (rad): beyond it a sole is not standing flat.
 MAX_SLOPE = np.radians(15.0)
+#: A stance sole tilted further than this (rad) from the plane is rolling on an edge, not
+#: floor: the plane keeps its last pose (walking 0.35 m/s it otherwise followed a rolled
+#: stance sole, up to 10° off the slope, and the next sole landed on its edge).
+MAX_ROLL = np.radians(4.0)
 
 
 @dataclass
@@ -60,13 +64,13 @@ def follow_floor(plane: FloorPlane | None, positions: np.ndarray, normals: np.nd
         time_constant: of the normal's first-order filter (s, > 0).
     """
     stance = np.asarray(stance, dtype=bool)
-    if not stance.any():
-        if plane is not None:
-            return plane
-        stance = np.ones(2, dtype=bool)
-    measured = _clamped(normals[stance].mean(axis=0))
-    point = positions[stance].mean(axis=0)
     if plane is None:
-        return FloorPlane(measured, point)
+        flat = stance if stance.any() else np.ones(2, dtype=bool)
+        return FloorPlane(_clamped(normals[flat].mean(axis=0)), positions[flat].mean(axis=0))
+    flat = stance & (normals @ plane.normal > np.cos(MAX_ROLL))
+    if not flat.any():
+        return plane
+    measured = _clamped(normals[flat].mean(axis=0))
     share = min(1.0, elapsed / time_constant)
-    return FloorPlane(_clamped(plane.normal + (measured - plane.normal) * share), point)
+    return FloorPlane(_clamped(plane.normal + (measured - plane.normal) * share),
+                      positions[flat].mean(axis=0))
