@@ -37,7 +37,7 @@ centroidal_mpc:
     node0_height_correction: 0.2
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]
     node0_tilt_correction: 2.0
-    # time constant of the floor plane (the stance soles' measured normal, through their origins) a swing sole is steered parallel to and lands on at its foothold (0: a level floor at z = 0, docs/walking.md 'Model error') [s]
+    # time constant of the normal of the floor plane (the stance soles' measured normal, through their origins) whose height at the foothold a swing sole's height reference ends at (0: a level floor at z = 0; docs/walking.md 'The sloped floor') [s]
     floor_time: 0.2
     # weight of the forward and vertical linear momentum (reference heading frame) to m times the command, and of the sideways one on a command without v_y [(kg m/s)^-2]
     w_linear_momentum: 10.0

@@ -2,12 +2,11 @@
 ``nao`` profile, estimated state, judged by MuJoCo ground truth).
 
 Plant seed 1 draws a 2.7° slope (with friction 0.76, ±10 % link masses and CoM, the 4 mm
-uneven floor). With the swing soles steered level and down to z = 0 (``floor_time`` 0, as
-before) they landed on their edges, 8.9° from the floor on average against 3.2° on the
-level floor, the stance soles then rolled (loaded sole tilt p95 17°) and the robot fell at
-3.5 s. Landing parallel to the stance soles' floor and at its height (the default), the
-loaded soles stand within 2.5° of the floor (p95) and it turns on (docs/walking.md,
-"Model error: the sloped floor").
+uneven floor). With the swing soles sent down to z = 0 (``floor_time`` 0, as before) they
+landed early or late by the slope times the step, on their edges, the stance soles then
+rolled (loaded sole tilt from the floor p95 17°) and the robot fell at 3.5 s. Landing at
+the height of the stance soles' floor plane at the foothold (the default) the loaded
+soles stay within 4.9° (p95) and it turns on (docs/walking.md, "The sloped floor").
 """
 
 import numpy as np
@@ -45,9 +44,9 @@ def turn(settings):
 def test_landing_on_the_floor_plane_keeps_the_soles_flat_on_the_slope():
     fell, tilt_p95 = turn([])
     assert not fell
-    assert tilt_p95 < 4.0
+    assert tilt_p95 < 8.0
 
 
-def test_landing_level_at_z_0_the_soles_roll_and_it_falls():
+def test_landing_at_z_0_the_soles_roll_and_it_falls():
     fell, tilt_p95 = turn(["mpc.floor_time=0"])
-    assert fell or tilt_p95 > 8.0
+    assert fell and tilt_p95 > 12.0

@@ -1,6 +1,6 @@
 """The floor plane of the stance soles (mpc/floor_plane.py) and what the references make of
-it: a swing sole steered parallel to the stance sole's floor, landing at its height at the
-foothold (docs/walking.md, "Model error: the sloped floor"). Hand-computed values."""
+it: a swing sole's height reference ends at the floor's height at the foothold
+(docs/walking.md, "The sloped floor"). Hand-computed values."""
 
 import numpy as np
 import pytest
@@ -60,8 +60,7 @@ def generator(floor_time):
         sole_offsets=np.array([[0.0, 0.05], [0.0, -0.05]]), corner_centre=np.zeros(2),
         toe_length=0.1, foothold_window=0.6, capture_gain=0.0, slack=0.03, yaw_slack=0.2,
         relax_time=0.3, max_step_length=0.16, min_width_fraction=1.0, max_extra_width=0.15,
-        max_foot_yaw=0.4, z_gain=20.0, tilt_gain=10.0, node0_height=0.2, node0_tilt=2.0,
-        floor_time=floor_time)
+        max_foot_yaw=0.4, z_gain=20.0, tilt_gain=10.0, floor_time=floor_time)
 
 
 def swing_references(floor_time, command=(0.2, 0.0, 0.0)):
@@ -81,37 +80,20 @@ def swing_references(floor_time, command=(0.2, 0.0, 0.0)):
     return p, ref.footholds
 
 
-def test_the_swing_sole_lands_parallel_to_the_floor_at_its_height():
+def test_the_swing_sole_lands_at_the_floors_height():
     p, footholds = swing_references(floor_time=0.2)
     n = sloped_normal()
-    np.testing.assert_allclose(p[:, P_TILT_REF], np.tile(n[:2], (NODES, 2)))
     x_td = footholds[0, 0]
     assert x_td > 0.02  # a step forward: uphill
     # Zero velocity reference: z_ref is the floor's height at the foothold over the swing.
     z_floor = -n[0] * x_td / n[2]  # the plane through the right sole origin (z = 0)
     assert z_floor == pytest.approx(x_td * np.tan(SLOPE))
     np.testing.assert_allclose(p[:SWING_NODES, P_SWING_ZREF.start], z_floor)
+    # Its normal is still steered level: landing parallel to the floor was tried and not
+    # kept (docs/walking.md, "The sloped floor").
+    np.testing.assert_array_equal(p[:, P_TILT_REF], 0.0)
 
 
 def test_with_floor_time_0_the_floor_is_level_at_z_0():
     p, _ = swing_references(floor_time=0.0)
-    np.testing.assert_array_equal(p[:, P_TILT_REF], 0.0)
     np.testing.assert_array_equal(p[:SWING_NODES, P_SWING_ZREF.start], 0.0)
-
-
-def test_node0_tilt_correction_is_limited_about_the_floor_normal():
-    p, _ = swing_references(floor_time=0.2)
-    ref = generator(0.2)
-    n_floor = p[0, P_TILT_REF][:2].copy()
-    # The left sole measured tilted 0.3 rad about x from level: far off the floor normal.
-    measured = np.array([[0.0, -np.sin(0.3), np.cos(0.3)], [0.0, 0.0, 1.0]])
-    p0 = p[0].copy()
-    ref.node0_feedback(p0, np.array([[0.0, 0.05, 0.01], [0.0, -0.05, 0.0]]), measured)
-    tilt_ref = p0[P_TILT_REF][:2]
-    error = measured[0, :2] - tilt_ref
-    # The reference moved from the floor's towards the measured normal, so the feedback
-    # K_t |n − n_ref| asks exactly the limit (2 rad/s at K_t 10: 0.2).
-    assert np.linalg.norm(error) == pytest.approx(ref.node0_tilt / ref.tilt_gain)
-    direction = measured[0, :2] - n_floor
-    np.testing.assert_allclose(error / np.linalg.norm(error),
-                               direction / np.linalg.norm(direction))

@@ -52,10 +52,11 @@ class MpcConfig:
                                            0.0, 10.0)
     node0_tilt_correction: float = param(2.0, "rad/s", "largest tilt correction K_t |n × e_z| "
                                          "node 0 asks of a swing sole", 0.0, 100.0)
-    floor_time: float = param(0.2, "s", "time constant of the floor plane (the stance soles' "
-                              "measured normal, through their origins) a swing sole is steered "
-                              "parallel to and lands on at its foothold (0: a level floor at "
-                              "z = 0, docs/walking.md 'Model error')", 0.0, 10.0)
+    floor_time: float = param(0.2, "s", "time constant of the normal of the floor plane (the "
+                              "stance soles' measured normal, through their origins) whose "
+                              "height at the foothold a swing sole's height reference ends "
+                              "at (0: a level floor at z = 0; docs/walking.md 'The sloped "
+                              "floor')", 0.0, 10.0)
     w_linear_momentum: float = param(10.0, "(kg m/s)^-2", "weight of the forward and vertical "
                                      "linear momentum (reference heading frame) to m times "
                                      "the command, and of the sideways one on a command "

@@ -2,14 +2,14 @@
 
 The estimator's world is level (z along gravity, from the IMU), its floor the plane z = 0
 under the stance soles. A sloped floor is not: a stance sole standing flat on it is tilted
-by the slope, in the estimate too (IMU attitude + leg kinematics). A swing sole steered
-level and down to z = 0 then lands on its edge and early or late, by the slope times the
-step (2.7° and a 10 cm step: 2.7° of tilt and 4.7 mm).
+by the slope, in the estimate too (IMU attitude + leg kinematics). A swing sole sent down
+to z = 0 lands early or late by the slope times the step (2.7° and a 10 cm step: 4.7 mm;
+a 0.28 m stride at 0.35 m/s: 13 mm).
 
 :class:`FloorPlane` holds the plane through the stance soles' origins whose normal is their
-measured normal, low-pass filtered (``time_constant``) so that a sole rolling for a moment
-on its edge does not tilt it. The references steer a swing sole's normal to it and end its
-height profile on it at the foothold (:mod:`~nao_locomotion.mpc.references`).
+measured normal, low-pass filtered (``time_constant``); a stance sole tilted more than
+``MAX_ROLL`` from it is rolling on an edge and leaves it as it was. The references end a
+swing sole's height profile on it at the foothold (:mod:`~nao_locomotion.mpc.references`).
 No ground truth: the soles' poses are those of the estimate.
 """
 
@@ -22,8 +22,8 @@ import numpy as np
 #: Steepest floor the plane takes (rad): beyond it a sole is not standing flat.
 MAX_SLOPE = np.radians(15.0)
 #: A stance sole tilted further than this (rad) from the plane is rolling on an edge, not
-#: floor: the plane keeps its last pose (walking 0.35 m/s it otherwise followed a rolled
-#: stance sole, up to 10° off the slope, and the next sole landed on its edge).
+#: floor: the plane keeps its last pose (walking 0.35 m/s it otherwise followed rolled
+#: stance soles, up to 10° off the slope).
 MAX_ROLL = np.radians(4.0)
 
 

@@ -19,9 +19,9 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
   swing in the horizon is at its own planned foothold), weighted over swing progress
   ≥ ``foothold_window`` and at touchdown; the yaw target ψ(k_td) is weighted over the whole swing;
 * swing height reference z_ref_k integrated backwards from the floor's height at the
-  foothold at touchdown, for the optional height feedback of the v_z row; the sole
-  normal's reference is the floor's (:mod:`~nao_locomotion.mpc.floor_plane`: the plane of
-  the stance soles' measured normal; with ``floor_time`` 0 level, the floor at z = 0);
+  foothold at touchdown (:mod:`~nao_locomotion.mpc.floor_plane`: the plane through the
+  stance soles with their measured normal; with ``floor_time`` 0 the floor at z = 0), for
+  the optional height feedback of the v_z row; the sole normal's reference is flat (0);
 * node 0 (the measured state, fixed in the QP): the height and tilt references are moved
   towards the measured sole so that their feedback asks at most ``node0_height`` m/s and
   ``node0_tilt`` rad/s. Node 0's joint speeds are pinned by the measured momentum and the
@@ -207,8 +207,6 @@ class ReferenceGenerator:
         p[:, P_YAW] = yaws
         n_stance = np.maximum(schedule.contact.sum(axis=1), 1.0)
         p[:, P_FORCE_Z] = schedule.contact * (self.mass * GRAVITY / (4.0 * n_stance))[:, None]
-        if st.floor is not None:
-            p[:, P_TILT_REF] = np.tile(st.floor.normal[:2], 2)
         omega = np.sqrt(GRAVITY / max(float(com[2]), MIN_COM_HEIGHT))
         capture = self.capture_gain * (com_velocity[:2] - v_world[0]) / omega
         deviation = np.zeros(2)
@@ -233,9 +231,8 @@ class ReferenceGenerator:
         return p
 
     def node0_feedback(self, p0, positions, normals):
-        """Node 0's height and tilt references (in ``p0``, in place: moved from the
-        stage's towards the measured swing soles until their feedback asks at most the
-        correction limits): ``positions`` (2, 3) m, ``normals`` (2, 3)."""
+        """Node 0's height and tilt references (in ``p0``, in place) within the correction
+        limits of the measured swing soles: ``positions`` (2, 3) m, ``normals`` (2, 3)."""
         heights, tilts = positions[:, 2], normals[:, :2]
         for foot in np.flatnonzero(p0[P_CONTACT] < 0.5):
             z = P_SWING_ZREF.start + foot
@@ -243,11 +240,11 @@ class ReferenceGenerator:
                 limit = self.node0_height / self.z_gain
                 p0[z] = heights[foot] - np.clip(heights[foot] - p0[z], -limit, limit)
             if self.tilt_gain > 0:
-                tilt = slice(P_TILT_REF.start + 2 * foot, P_TILT_REF.start + 2 * foot + 2)
-                error = tilts[foot] - p0[tilt]
+                n = tilts[foot]
                 limit = self.node0_tilt / self.tilt_gain
-                scale = min(1.0, limit / max(float(np.linalg.norm(error)), 1e-12))
-                p0[tilt] = tilts[foot] - error * scale
+                scale = min(1.0, limit / max(float(np.linalg.norm(n)), 1e-12))
+                tilt = slice(P_TILT_REF.start + 2 * foot, P_TILT_REF.start + 2 * foot + 2)
+                p0[tilt] = n * (1.0 - scale)
 
     def _swing_foot(self, p, schedule, foot, start, touchdown, position, com_path, yaws,
                     v_world, capture, other, floor):
