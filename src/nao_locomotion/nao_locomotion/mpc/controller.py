@@ -130,7 +130,7 @@ class CentroidalMPC:
                                  cfg.capture_growth_sway_time, cfg.capture_growth_trigger,
                                  cfg.capture_growth_onset, cfg.capture_growth_hold,
                                  cfg.capture_growth_decay)
-            if cfg.capture_growth_gain > 0.0 else None)
+            if cfg.capture_growth_gain > 0.0 else None, floor_time=cfg.floor_time)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):
