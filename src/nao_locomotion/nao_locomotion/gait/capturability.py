@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-GRAVITY = 9.81
+from nao_locomotion.gait.capture_step import GRAVITY
 
 
 @dataclass(frozen=True)
