@@ -1,9 +1,10 @@
 """Contact schedules for the MPC tests (a test-local swing profile, not the gait module's),
-and the stage references of a robot at rest under a command."""
+the stage references of a robot at rest under a command, and a bare reference generator."""
 
 import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.mpc.references import ReferenceGenerator
 
 
 def single_step(t0, horizon=25, dt=0.02, start=5, length=15, height=0.02, foot=0):
@@ -34,3 +35,16 @@ def references_at_rest(mpc, command, nodes=6):
     mpc.references.reset()
     return mpc.references.stage_references(0.0, schedule, command, np.array([0.0, 0.0, 0.3]),
                                            np.zeros(3), 0.0, soles)
+
+
+def bare_references(width=0.1, **fields) -> ReferenceGenerator:
+    """A reference generator of a 5.3 kg robot with its soles ``width`` (m) apart, no
+    capture-point feedback and the shipped reach limits; ``fields``: others, or these
+    replaced."""
+    defaults = dict(
+        mass=5.3, yaw_inertia=0.05, base_height=0.33,
+        sole_offsets=np.array([[0.0, width / 2], [0.0, -width / 2]]),
+        corner_centre=np.zeros(2), toe_length=0.1, foothold_window=0.6, capture_gain=0.0,
+        slack=0.03, yaw_slack=0.2, relax_time=0.3, max_step_length=0.16,
+        min_width_fraction=1.0, max_extra_width=0.15, max_foot_yaw=0.4)
+    return ReferenceGenerator(**{**defaults, **fields})

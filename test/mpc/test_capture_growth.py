@@ -7,11 +7,12 @@ for the hold after it, then decaying: not for the walk's sway or a one-tick spik
 
 import numpy as np
 import pytest
+from schedules import bare_references
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc.capture_growth import CaptureGrowth, GrowthMemory
 from nao_locomotion.mpc.preparation import copy_reference_state
-from nao_locomotion.mpc.references import GRAVITY, ReferenceGenerator
+from nao_locomotion.mpc.references import GRAVITY
 
 DT, NODES, SWING_NODES = 0.02, 26, 15   # a 0.3 s swing from node 0, touchdown at node 15
 WIDTH, HEIGHT = 0.1, 0.3
@@ -20,13 +21,10 @@ WIDTH, HEIGHT = 0.1, 0.3
 def generator(gain, deadband=0.0, max_growth=100.0, bias_time=1.0, gate=(0.0, 0.0, 0.0, 0.0)):
     """The references with a growth term; ``gate`` (trigger m, onset s, hold s, decay s):
     the push detection (zeros: every counted error acts)."""
-    return ReferenceGenerator(
-        mass=5.3, yaw_inertia=0.05, base_height=0.33,
-        sole_offsets=np.array([[0.0, WIDTH / 2], [0.0, -WIDTH / 2]]),
-        corner_centre=np.zeros(2), toe_length=0.1, foothold_window=0.6, capture_gain=1.0,
-        slack=0.03, yaw_slack=0.2, relax_time=0.3, max_step_length=0.3,
-        min_width_fraction=0.0, max_extra_width=0.3, max_foot_yaw=0.4,
-        growth=CaptureGrowth(gain, deadband, max_growth, bias_time, 0.0, *gate))
+    return bare_references(
+        WIDTH, capture_gain=1.0, max_step_length=0.3, min_width_fraction=0.0,
+        max_extra_width=0.3, growth=CaptureGrowth(gain, deadband, max_growth, bias_time, 0.0,
+                                                  *gate))
 
 
 def schedule(t0, nodes_left):

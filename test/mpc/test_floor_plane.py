@@ -4,11 +4,11 @@ it: a swing sole's height reference ends at the floor's height at the foothold
 
 import numpy as np
 import pytest
+from schedules import bare_references
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc.floor_plane import MAX_SLOPE, FloorPlane, follow_floor
 from nao_locomotion.mpc.ocp import P_SWING_ZREF, P_TILT_REF
-from nao_locomotion.mpc.references import ReferenceGenerator
 
 SLOPE = np.radians(3.0)
 DT, NODES, SWING_NODES = 0.02, 26, 15  # the left sole swings over nodes 0 … 14
@@ -55,12 +55,7 @@ def test_a_sole_on_its_edge_tilts_the_plane_at_most_max_slope():
 
 
 def generator(floor_time):
-    return ReferenceGenerator(
-        mass=5.3, yaw_inertia=0.05, base_height=0.33,
-        sole_offsets=np.array([[0.0, 0.05], [0.0, -0.05]]), corner_centre=np.zeros(2),
-        toe_length=0.1, foothold_window=0.6, capture_gain=0.0, slack=0.03, yaw_slack=0.2,
-        relax_time=0.3, max_step_length=0.16, min_width_fraction=1.0, max_extra_width=0.15,
-        max_foot_yaw=0.4, z_gain=20.0, tilt_gain=10.0, floor_time=floor_time)
+    return bare_references(z_gain=20.0, tilt_gain=10.0, floor_time=floor_time)
 
 
 def swing_references(floor_time, command=(0.2, 0.0, 0.0)):

@@ -4,21 +4,16 @@ loses where the stance-width clamp does not hold it anyway (docs/walking.md)."""
 
 import numpy as np
 import pytest
+from schedules import bare_references
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
-from nao_locomotion.mpc.references import ReferenceGenerator
 
 DT, NODES, SWING_NODES = 0.02, 26, 15   # a 0.3 s swing from node 0, touchdown at node 15
 WIDTH = 0.1
 
 
 def generator(lead):
-    return ReferenceGenerator(
-        mass=5.3, yaw_inertia=0.05, base_height=0.33,
-        sole_offsets=np.array([[0.0, WIDTH / 2], [0.0, -WIDTH / 2]]),
-        corner_centre=np.zeros(2), toe_length=0.1, foothold_window=0.6, capture_gain=0.0,
-        slack=0.03, yaw_slack=0.2, relax_time=0.3, max_step_length=0.16,
-        min_width_fraction=1.0, max_extra_width=0.15, max_foot_yaw=0.4, side_step_lead=lead)
+    return bare_references(WIDTH, side_step_lead=lead)
 
 
 def foothold_y(foot, lead, vy, width=WIDTH):

@@ -79,7 +79,6 @@ def largest_push(limits: StepLimits, mass: float, duration: float, com_start: fl
                  steps: int) -> float:
     """The largest push (N) of ``duration`` (s) that ``steps`` steps can catch, the robot
     of ``mass`` (kg) at rest with its CoM at ``com_start`` (m from the stance ankle)."""
-    omega, p = limits.omega, limits.cop_reach
-    grow = np.exp(omega * duration)
-    reach = capture_offset(limits, steps) - p - (com_start - p) * grow
-    return float(reach * mass * omega**2 / (grow - 1.0))
+    at_rest = push_capture_point(limits, mass, 0.0, duration, com_start)
+    per_newton = (np.exp(limits.omega * duration) - 1.0) / (mass * limits.omega**2)
+    return float((capture_offset(limits, steps) - at_rest) / per_newton)
