@@ -33,6 +33,8 @@ centroidal_mpc:
     swing_z_gain: 20.0
     # swing sole tilt feedback K_t in ω_x,y = K_t (n × e_z)_x,y, n the sole normal (0 = the spec's ω_x = ω_y = 0, which keeps the lift-off tilt to touchdown) [1/s]
     swing_tilt_gain: 10.0
+    # before foothold_window a swing sole's x/y is weighed towards a smooth path from where it is to its foothold at this share of w_foothold's square root, times the step's forward share |dx|/|d| (0 = off: the sole lagged early and landed short, docs/walking.md 'The swing sole's path') [dimensionless]
+    swing_path_weight: 0.7
     # largest height correction K (z - z_ref) node 0 asks of a swing sole (its measured height; 0.05 left the sole off its reference and landing tilted, docs/mpc.md 'Flat landing') [m/s]
     node0_height_correction: 0.2
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]

@@ -45,6 +45,12 @@ class MpcConfig:
     swing_tilt_gain: float = param(10.0, "1/s", "swing sole tilt feedback K_t in ω_x,y = K_t (n "
                                    "× e_z)_x,y, n the sole normal (0 = the spec's ω_x = ω_y "
                                    "= 0, which keeps the lift-off tilt to touchdown)", 0.0, 100.0)
+    swing_path_weight: float = param(0.7, ONE, "before foothold_window a swing sole's x/y is "
+                                     "weighed towards a smooth path from where it is to its "
+                                     "foothold at this share of w_foothold's square root, "
+                                     "times the step's forward share |dx|/|d| (0 = off: the "
+                                     "sole lagged early and landed short, docs/walking.md "
+                                     "'The swing sole's path')", 0.0, 1.0)
     node0_height_correction: float = param(0.2, "m/s", "largest height correction K (z - "
                                            "z_ref) node 0 asks of a swing sole (its measured "
                                            "height; 0.05 left the sole off its reference and "

@@ -130,7 +130,8 @@ class CentroidalMPC:
                                  cfg.capture_growth_sway_time, cfg.capture_growth_trigger,
                                  cfg.capture_growth_onset, cfg.capture_growth_hold,
                                  cfg.capture_growth_decay)
-            if cfg.capture_growth_gain > 0.0 else None, floor_time=cfg.floor_time)
+            if cfg.capture_growth_gain > 0.0 else None, floor_time=cfg.floor_time,
+            path_weight=cfg.swing_path_weight)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -58,6 +58,7 @@ from nao_locomotion.mpc.ocp import (
     P_YAW,
     P_YAW_W,
 )
+from nao_locomotion.mpc.swing_path import forward_share, path_points
 
 GRAVITY = 9.81
 #: Longest time between two ticks the references integrate the command over (s): a
@@ -112,6 +113,8 @@ class ReferenceGenerator:
         growth: the foothold's capture-point growth term (None: none).
         floor_time: time constant (s) of the floor plane the swing soles land on (the
             MpcConfig ``floor_time``; 0: a level floor at z = 0).
+        path_weight: square-root share of the foothold weight on the swing path before
+            ``foothold_window`` (the MpcConfig ``swing_path_weight``; 0: no path).
     """
 
     mass: float
@@ -140,6 +143,7 @@ class ReferenceGenerator:
     arm_swing_speed: float = 0.2
     growth: CaptureGrowth | None = None
     floor_time: float = 0.0
+    path_weight: float = 0.0
     state: ReferenceState | None = None
 
     def reset(self):
@@ -224,9 +228,11 @@ class ReferenceGenerator:
             if self.growth is not None and i == 0:  # the next touchdown catches the error
                 t_td = dt * (touchdown if touchdown is not None else n1 - 1)
                 shift = self.growth.shift(deviation, omega, t_td)
+            anchor = positions[foot, :2] if start == 0 else standing[foot][0]
             target, yaw_td = self._swing_foot(p, schedule, foot, start, touchdown,
                                               positions[foot], com_path, yaws, v_world,
-                                              capture + shift, standing[1 - foot], st.floor)
+                                              capture + shift, standing[1 - foot], st.floor,
+                                              anchor)
             standing[foot] = (target, yaw_td)
         return p
 
@@ -247,7 +253,7 @@ class ReferenceGenerator:
                 p0[tilt] = n * (1.0 - scale)
 
     def _swing_foot(self, p, schedule, foot, start, touchdown, position, com_path, yaws,
-                    v_world, capture, other, floor):
+                    v_world, capture, other, floor, anchor):
         """Fill one swing's rows of ``p``; returns its foothold (x, y) and yaw. It lands
         on ``floor`` (None: z = 0)."""
         dt = schedule.dt
@@ -278,9 +284,15 @@ class ReferenceGenerator:
         window = [j for j in range(start, td) if progress[j] >= self.foothold_window]
         if touchdown is not None:
             window.append(touchdown)
+        xy = slice(P_FOOT_XY.start + 2 * foot, P_FOOT_XY.start + 2 * foot + 2)
+        early = [j for j in range(start, td) if progress[j] < self.foothold_window]
+        weight = self.path_weight * forward_share(target - anchor, heading)
+        if early and weight > 0.0:
+            p[early, P_FOOT_W.start + foot] = weight
+            p[early, xy] = path_points(progress[early], anchor, target)
         for j in window:
             p[j, P_FOOT_W.start + foot] = 1.0
-            p[j, P_FOOT_XY.start + 2 * foot:P_FOOT_XY.start + 2 * foot + 2] = target
+            p[j, xy] = target
         last = touchdown + 1 if touchdown is not None else n1
         p[start:last, P_YAW_W.start + foot] = 1.0
         p[start:last, P_FOOT_YAW.start + foot] = yaw_td
