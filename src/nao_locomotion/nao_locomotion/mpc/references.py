@@ -228,11 +228,10 @@ class ReferenceGenerator:
             if self.growth is not None and i == 0:  # the next touchdown catches the error
                 t_td = dt * (touchdown if touchdown is not None else n1 - 1)
                 shift = self.growth.shift(deviation, omega, t_td)
-            anchor = positions[foot, :2] if start == 0 else standing[foot][0]
             target, yaw_td = self._swing_foot(p, schedule, foot, start, touchdown,
                                               positions[foot], com_path, yaws, v_world,
                                               capture + shift, standing[1 - foot], st.floor,
-                                              anchor)
+                                              standing[foot][0])
             standing[foot] = (target, yaw_td)
         return p
 
@@ -255,7 +254,8 @@ class ReferenceGenerator:
     def _swing_foot(self, p, schedule, foot, start, touchdown, position, com_path, yaws,
                     v_world, capture, other, floor, anchor):
         """Fill one swing's rows of ``p``; returns its foothold (x, y) and yaw. It lands
-        on ``floor`` (None: z = 0)."""
+        on ``floor`` (None: z = 0); its path starts at ``anchor`` (x, y): where the sole
+        is, or its planned foothold for its second swing in the horizon."""
         dt = schedule.dt
         contact = schedule.contact[:, foot]
         progress = schedule.swing_progress[:, foot]
