@@ -47,6 +47,11 @@ def test_malformed_items_are_refused(item):
     ("mpc.no_such_field=1", "no_such_field"),
     ("mpc.soft_constraints=true,mpc.qp_tol=1", "expected true/false"),
     ("mpc.qp_max_iter=0", "qp_max_iter"),
+    # One quoted item holding two: the low level's gains are checked like the rest (they
+    # were not, and the run crashed in the simulator's first step).
+    ("lowlevel.torque_kp=8 lowlevel.torque_kd=0.2", "torque_kp"),
+    ("lowlevel.torque_kp=1000", "torque_kp"),
+    ("lowlevel.no_such_gain=1", "no_such_gain"),
 ])
 def test_unknown_names_and_bad_values_are_refused_as_the_nodes_refuse_them(item, message):
     with pytest.raises(ParameterError, match=message):

@@ -60,17 +60,18 @@ def loop_params(settings: list[str], profile: str = "ideal") -> LoopParams:
     """The loop's parameters on ``profile`` with the ``settings`` applied.
 
     Raises OverrideError for a malformed item, ParameterError for an unknown name or a
-    value of the wrong type or out of range (the nodes' schema checks), TypeError for an
-    unknown ``loop`` or ``lowlevel`` field.
+    value of the wrong type or out of range (the nodes' schema checks, ``lowlevel`` too),
+    TypeError for an unknown ``loop`` field.
     """
+    def checked(current, overrides: dict):  # types and ranges as the node schemas check
+        return from_parameters(type(current), {**parameter_values(current), **overrides})
+
     base = LoopParams(sim=sim_profile(profile))
     g = grouped_overrides(settings)
     sim = from_parameters(SimParams, {**parameter_values(base.sim), **g["sim"]})
-    sim = replace(sim, low_level=replace(sim.low_level, **g["lowlevel"]))
+    sim = replace(sim, low_level=checked(sim.low_level, g["lowlevel"]))
     if not sim.imu.measures_yaw:
         g["estimator"].setdefault("yaw_source", "gyro")
-    def checked(current, overrides: dict):  # types and ranges as the node schemas check
-        return from_parameters(type(current), {**parameter_values(current), **overrides})
 
     return replace(base, sim=sim, mpc=checked(base.mpc, g["mpc"]),
                    gait=checked(base.gait, g["gait"]),
