@@ -35,6 +35,8 @@ centroidal_mpc:
     swing_tilt_gain: 10.0
     # before foothold_window a swing sole's x/y is weighed towards a smooth path from where it is to its foothold at this share of w_foothold's square root, times the step's forward share |dx|/|d| (0 = off: the sole lagged early and landed short, docs/walking.md 'The swing sole's path') [dimensionless]
     swing_path_weight: 0.7
+    # swing progress until which the path holds the sole where it lifted off (it rises first: a path moving from lift-off dragged the toe) [dimensionless]
+    swing_path_lift: 0.2
     # largest height correction K (z - z_ref) node 0 asks of a swing sole (its measured height; 0.05 left the sole off its reference and landing tilted, docs/mpc.md 'Flat landing') [m/s]
     node0_height_correction: 0.2
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]

@@ -30,6 +30,14 @@ def test_the_path_starts_at_the_anchor_and_ends_at_the_target():
     assert points[1] == pytest.approx(anchor + share * (target - anchor))
 
 
+def test_until_lift_the_path_holds_the_anchor():
+    anchor, target = np.array([-0.1, 0.05]), np.array([0.14, 0.05])
+    points = path_points(np.array([0.0, 0.1, 0.2, 0.6, 1.0]), anchor, target, lift=0.2)
+    assert points[:3] == pytest.approx(np.tile(anchor, (3, 1)))
+    assert points[3] == pytest.approx(anchor + 0.5 * (target - anchor))  # halfway at 0.6
+    assert points[4] == pytest.approx(target)
+
+
 def test_the_forward_share_is_taken_in_the_heading_frame():
     straight = np.eye(2)
     assert forward_share(np.array([0.2, 0.0]), straight) == pytest.approx(1.0)

@@ -51,6 +51,9 @@ class MpcConfig:
                                      "times the step's forward share |dx|/|d| (0 = off: the "
                                      "sole lagged early and landed short, docs/walking.md "
                                      "'The swing sole's path')", 0.0, 1.0)
+    swing_path_lift: float = param(0.2, ONE, "swing progress until which the path holds the "
+                                   "sole where it lifted off (it rises first: a path moving "
+                                   "from lift-off dragged the toe)", 0.0, 0.9)
     node0_height_correction: float = param(0.2, "m/s", "largest height correction K (z - "
                                            "z_ref) node 0 asks of a swing sole (its measured "
                                            "height; 0.05 left the sole off its reference and "

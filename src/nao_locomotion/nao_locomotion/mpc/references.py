@@ -144,6 +144,7 @@ class ReferenceGenerator:
     growth: CaptureGrowth | None = None
     floor_time: float = 0.0
     path_weight: float = 0.0
+    path_lift: float = 0.0
     state: ReferenceState | None = None
 
     def reset(self):
@@ -289,7 +290,7 @@ class ReferenceGenerator:
         weight = self.path_weight * forward_share(target - anchor, heading)
         if early and weight > 0.0:
             p[early, P_FOOT_W.start + foot] = weight
-            p[early, xy] = path_points(progress[early], anchor, target)
+            p[early, xy] = path_points(progress[early], anchor, target, self.path_lift)
         for j in window:
             p[j, P_FOOT_W.start + foot] = 1.0
             p[j, xy] = target

@@ -41,10 +41,11 @@ def forward_share(travel: np.ndarray, heading: np.ndarray) -> float:
     return abs(float((heading.T @ travel)[0])) / norm
 
 
-def path_points(progress: np.ndarray, anchor: np.ndarray, target: np.ndarray) -> np.ndarray:
+def path_points(progress: np.ndarray, anchor: np.ndarray, target: np.ndarray,
+                lift: float = 0.0) -> np.ndarray:
     """(n, 2) path points (m, world) at the swing progresses ``progress`` (n,), the first
-    being the anchor's: ``anchor`` there, ``target`` at progress 1."""
-    shares = smoothstep(progress)
+    being the anchor's: ``anchor`` there and until progress ``lift``, ``target`` at 1."""
+    shares = smoothstep((np.asarray(progress, dtype=float) - lift) / (1.0 - lift))
     share0 = float(shares[0])
     scale = (shares - share0) / max(1.0 - share0, 1e-6)
     return anchor + np.outer(scale, target - anchor)
