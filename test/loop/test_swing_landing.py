@@ -1,12 +1,12 @@
-"""Forward 0.35 m/s on the ``nao`` profile: the swing soles land on their footholds
+"""Forward 0.35 m/s on the ``nao`` profile: the swing soles land near their footholds
 (in-process lockstep, estimated state, judged by MuJoCo ground truth).
 
 Without the swing path (``swing_path_weight`` 0) the plan left the sole behind early in
 the swing and asked for the rest of its travel in the last ticks, which the motors did
-not give: on this 12 s walk the soles landed 11 mm short of their footholds on average
-(14 mm over 20 s) and the walk made 0.90 of the command. With the path they land 2 mm
-short and it makes 0.95 (held-out seeds: 0.93-0.95; docs/walking.md, "The swing sole's
-path").
+not give: on this 12 s walk the soles landed 15 mm short of their footholds on average
+and the walk made 0.90 of the command. With the path they land 6.5 mm short (2 mm
+without its lift, which costs some reach but keeps the toe off the floor) and it makes
+0.94 (docs/walking.md, "The swing sole's path").
 
 The shortfall of a touchdown is measured along the true heading: the foothold the MPC
 planned two ticks before it (in the estimate's world, moved by the estimate's base
@@ -50,10 +50,10 @@ def walks():
             for name, settings in (("path", []), ("no path", ["mpc.swing_path_weight=0"]))}
 
 
-def test_with_the_path_the_soles_land_on_their_footholds(walks):
+def test_with_the_path_the_soles_land_near_their_footholds(walks):
     figures, records = walks["path"]
     assert not figures["fell"]
-    assert abs(landing_shortfall(records)) <= 0.005
+    assert abs(landing_shortfall(records)) <= 0.009
     assert figures["vx_ratio"] >= 0.92
 
 
