@@ -10,7 +10,7 @@ from nao_locomotion.mpc.ocp import P_FOOT_W, P_FOOT_XY
 from nao_locomotion.mpc.swing_path import forward_share, path_points, smoothstep
 
 DT, NODES, SWING_NODES = 0.02, 26, 15  # a 0.3 s swing of the left sole, touchdown at node 15
-WIDTH, WINDOW = 0.1, 0.6
+WIDTH, WINDOW, SIDE_SPEED = 0.1, 0.6, 0.05
 
 
 def test_smoothstep_ends_flat_at_zero_and_one():
@@ -58,13 +58,14 @@ def swing_parameters(path_weight, command, progress0=0.0):
     schedule = ContactSchedule(0.0, DT, contact, np.zeros((NODES, 2)), progress)
     soles = (np.array([[0.0, WIDTH / 2, 0.0], [0.0, -WIDTH / 2, 0.0]]), np.zeros(2),
              np.tile([0.0, 0.0, 1.0], (2, 1)))
-    ref = bare_references(WIDTH, foothold_window=WINDOW, path_weight=path_weight)
+    ref = bare_references(WIDTH, foothold_window=WINDOW, path_weight=path_weight,
+                          path_side_speed=SIDE_SPEED)
     p = ref.stage_references(0.0, schedule, command, np.array([0.0, 0.0, 0.3]),
                              np.zeros(3), 0.0, soles)
     return p, progress[:, 0], ref.footholds[0, :2], soles[0][0, :2]
 
 
-@pytest.mark.parametrize("command", [(0.3, 0.0, 0.0), (0.2, 0.1, 0.0)])
+@pytest.mark.parametrize("command", [(0.3, 0.0, 0.0), (0.2, 0.02, 0.0)])
 def test_a_forward_step_weighs_its_early_nodes_towards_the_path(command):
     p, progress, foothold, start = swing_parameters(0.7, command)
     early = np.flatnonzero((progress < WINDOW) & (np.arange(NODES) < SWING_NODES))
@@ -74,8 +75,9 @@ def test_a_forward_step_weighs_its_early_nodes_towards_the_path(command):
     if command[1] == 0.0:
         assert share == pytest.approx(1.0)
     else:
-        assert 0.5 < share < 0.99
-    assert p[early, P_FOOT_W.start] == pytest.approx(0.7 * share)
+        assert 0.9 < share < 1.0
+    side = 1.0 - command[1] / SIDE_SPEED  # the weight fades with the sideways command
+    assert p[early, P_FOOT_W.start] == pytest.approx(0.7 * share * side)
     expected = start + np.outer(smoothstep(progress[early]), travel)
     assert p[early, P_FOOT_XY.start:P_FOOT_XY.start + 2] == pytest.approx(expected)
     # From the window on and at touchdown: the foothold itself at full weight.
@@ -96,8 +98,9 @@ def test_a_swing_in_progress_is_anchored_where_the_sole_is():
     assert shares == pytest.approx((b - b[0]) / (1 - b[0]))
 
 
-def test_a_side_step_and_path_weight_zero_leave_the_early_nodes_free():
-    for weight, command in ((0.7, (0.0, 0.1, 0.0)), (0.0, (0.3, 0.0, 0.0))):
+def test_side_steps_and_path_weight_zero_leave_the_early_nodes_free():
+    for weight, command in ((0.7, (0.0, 0.1, 0.0)), (0.7, (0.3, SIDE_SPEED, 0.0)),
+                            (0.0, (0.3, 0.0, 0.0))):
         p, progress, _, _ = swing_parameters(weight, command)
         early = (progress < WINDOW) & (np.arange(NODES) < SWING_NODES)
         assert not p[early, P_FOOT_W.start].any(), (weight, command)

@@ -131,7 +131,8 @@ class CentroidalMPC:
                                  cfg.capture_growth_onset, cfg.capture_growth_hold,
                                  cfg.capture_growth_decay)
             if cfg.capture_growth_gain > 0.0 else None, floor_time=cfg.floor_time,
-            path_weight=cfg.swing_path_weight, path_lift=cfg.swing_path_lift)
+            path_weight=cfg.swing_path_weight, path_lift=cfg.swing_path_lift,
+            path_side_speed=cfg.swing_path_side_speed)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

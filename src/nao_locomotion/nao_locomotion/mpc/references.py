@@ -114,7 +114,8 @@ class ReferenceGenerator:
         floor_time: time constant (s) of the floor plane the swing soles land on (the
             MpcConfig ``floor_time``; 0: a level floor at z = 0).
         path_weight: square-root share of the foothold weight on the swing path before
-            ``foothold_window`` (the MpcConfig ``swing_path_weight``; 0: no path).
+            ``foothold_window`` (the MpcConfig ``swing_path_weight``; 0: no path);
+            path_lift, path_side_speed (m/s): ``swing_path_lift``, ``swing_path_side_speed``.
     """
 
     mass: float
@@ -145,6 +146,7 @@ class ReferenceGenerator:
     floor_time: float = 0.0
     path_weight: float = 0.0
     path_lift: float = 0.0
+    path_side_speed: float = 0.05
     state: ReferenceState | None = None
 
     def reset(self):
@@ -287,7 +289,8 @@ class ReferenceGenerator:
             window.append(touchdown)
         xy = slice(P_FOOT_XY.start + 2 * foot, P_FOOT_XY.start + 2 * foot + 2)
         early = [j for j in range(start, td) if progress[j] < self.foothold_window]
-        weight = self.path_weight * forward_share(target - anchor, heading)
+        weight = (self.path_weight * forward_share(target - anchor, heading)
+                  * max(0.0, 1.0 - abs(v_side) / self.path_side_speed))
         if early and weight > 0.0:
             p[early, P_FOOT_W.start + foot] = weight
             p[early, xy] = path_points(progress[early], anchor, target, self.path_lift)
