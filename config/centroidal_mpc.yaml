@@ -37,8 +37,8 @@ centroidal_mpc:
     swing_path_weight: 0.7
     # swing progress until which the path holds the sole where it lifted off (it rises first: a path moving from lift-off dragged the toe) [dimensionless]
     swing_path_lift: 0.2
-    # the path's weight falls linearly to 0 at this sideways command |v_y|: walking forward and sideways its early sideways pull made 4 of 15 walks fall (0 of 15 without) [m/s]
-    swing_path_side_speed: 0.05
+    # the path's weight falls linearly to 0 at this sideways command |v_y|, so it acts on forward and turning commands only: walking forward and sideways its sideways pull made 4 of 15 walks fall (0 of 15 without), at 0.05 m/s 2 of 15 in the sideways ramp [m/s]
+    swing_path_side_speed: 0.01
     # largest height correction K (z - z_ref) node 0 asks of a swing sole (its measured height; 0.05 left the sole off its reference and landing tilted, docs/mpc.md 'Flat landing') [m/s]
     node0_height_correction: 0.2
     # largest tilt correction K_t |n × e_z| node 0 asks of a swing sole [rad/s]

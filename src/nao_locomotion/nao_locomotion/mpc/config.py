@@ -54,10 +54,12 @@ class MpcConfig:
     swing_path_lift: float = param(0.2, ONE, "swing progress until which the path holds the "
                                    "sole where it lifted off (it rises first: a path moving "
                                    "from lift-off dragged the toe)", 0.0, 0.9)
-    swing_path_side_speed: float = param(0.05, "m/s", "the path's weight falls linearly to 0 "
-                                         "at this sideways command |v_y|: walking forward "
-                                         "and sideways its early sideways pull made 4 of 15 "
-                                         "walks fall (0 of 15 without)", 1e-3, 1.0)
+    swing_path_side_speed: float = param(0.01, "m/s", "the path's weight falls linearly to 0 "
+                                         "at this sideways command |v_y|, so it acts on "
+                                         "forward and turning commands only: walking forward "
+                                         "and sideways its sideways pull made 4 of 15 walks "
+                                         "fall (0 of 15 without), at 0.05 m/s 2 of 15 in the "
+                                         "sideways ramp", 1e-3, 1.0)
     node0_height_correction: float = param(0.2, "m/s", "largest height correction K (z - "
                                            "z_ref) node 0 asks of a swing sole (its measured "
                                            "height; 0.05 left the sole off its reference and "
