@@ -33,7 +33,7 @@ centroidal_mpc:
     swing_z_gain: 20.0
     # swing sole tilt feedback K_t in ω_x,y = K_t (n × e_z)_x,y, n the sole normal (0 = the spec's ω_x = ω_y = 0, which keeps the lift-off tilt to touchdown) [1/s]
     swing_tilt_gain: 10.0
-    # before foothold_window a swing sole's x/y is weighed towards a smooth path from where it is to its foothold at this share of w_foothold's square root, times the step's forward share |dx|/|d| (0 = off: the sole lagged early and landed short, docs/walking.md 'The swing sole's path') [dimensionless]
+    # before foothold_window a swing sole's x/y is weighed towards a smooth path from where it is to its foothold at this share of w_foothold's square root, times the step's forward share |dx|/|d|, times 1 - the capture-growth gate's share (none while a detected push is caught; 0 = off: the sole lagged early and landed short, docs/walking.md 'The swing sole's path') [dimensionless]
     swing_path_weight: 0.7
     # swing progress until which the path holds the sole where it lifted off (it rises first: a path moving from lift-off dragged the toe) [dimensionless]
     swing_path_lift: 0.2

@@ -6,7 +6,9 @@ import pytest
 from schedules import bare_references
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
+from nao_locomotion.mpc.capture_growth import CaptureGrowth, GrowthMemory
 from nao_locomotion.mpc.ocp import P_FOOT_W, P_FOOT_XY
+from nao_locomotion.mpc.references import ReferenceState
 from nao_locomotion.mpc.swing_path import forward_share, path_points, smoothstep
 
 DT, NODES, SWING_NODES = 0.02, 26, 15  # a 0.3 s swing of the left sole, touchdown at node 15
@@ -48,9 +50,10 @@ def test_the_forward_share_is_taken_in_the_heading_frame():
     assert forward_share(np.array([1e-4, 0.0]), straight) == 0.0  # no travel, no direction
 
 
-def swing_parameters(path_weight, command, progress0=0.0):
+def swing_parameters(path_weight, command, progress0=0.0, quiet=None):
     """Stage parameters of a robot at rest, soles WIDTH apart, the left sole swinging from
-    node 0 at ``progress0``, under ``command``."""
+    node 0 at ``progress0``, under ``command``; ``quiet``: with a push gate (hold 1 s,
+    decay 1 s) whose last detected push was this long (s) ago."""
     contact = np.ones((NODES, 2))
     contact[:SWING_NODES, 0] = 0.0
     progress = np.zeros((NODES, 2))
@@ -58,8 +61,12 @@ def swing_parameters(path_weight, command, progress0=0.0):
     schedule = ContactSchedule(0.0, DT, contact, np.zeros((NODES, 2)), progress)
     soles = (np.array([[0.0, WIDTH / 2, 0.0], [0.0, -WIDTH / 2, 0.0]]), np.zeros(2),
              np.tile([0.0, 0.0, 1.0], (2, 1)))
+    growth = None if quiet is None else CaptureGrowth(0.0, 0.0, 10.0, 1.0, trigger=1.0,
+                                                      onset=1.0, hold=1.0, decay=1.0)
     ref = bare_references(WIDTH, foothold_window=WINDOW, path_weight=path_weight,
-                          path_side_speed=SIDE_SPEED)
+                          path_side_speed=SIDE_SPEED, growth=growth)
+    if quiet is not None:
+        ref.state = ReferenceState(np.zeros(2), 0.0, 0.0, GrowthMemory(quiet=quiet))
     p = ref.stage_references(0.0, schedule, command, np.array([0.0, 0.0, 0.3]),
                              np.zeros(3), 0.0, soles)
     return p, progress[:, 0], ref.footholds[0, :2], soles[0][0, :2]
@@ -105,3 +112,12 @@ def test_side_steps_and_path_weight_zero_leave_the_early_nodes_free():
         early = (progress < WINDOW) & (np.arange(NODES) < SWING_NODES)
         assert not p[early, P_FOOT_W.start].any(), (weight, command)
         assert p[SWING_NODES, P_FOOT_W.start] == 1.0
+
+
+def test_while_a_push_is_caught_the_path_lets_go():
+    command = (0.3, 0.0, 0.0)
+    free, progress, _, _ = swing_parameters(0.7, command)
+    early = (progress < WINDOW) & (np.arange(NODES) < SWING_NODES)
+    for quiet, share in ((0.5, 0.0), (1.5, 0.5), (3.0, 1.0)):  # in the hold, decaying, after
+        p, _, _, _ = swing_parameters(0.7, command, quiet=quiet)
+        assert p[early, P_FOOT_W.start] == pytest.approx(share * free[early, P_FOOT_W.start])

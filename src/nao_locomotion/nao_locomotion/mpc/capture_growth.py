@@ -109,6 +109,11 @@ class CaptureGrowth:
         bias = memory.bias + share * np.clip(local, -band, band)
         return heading @ (self._gate(quiet) * beyond), GrowthMemory(bias, over, quiet)
 
+    def gate(self, memory: GrowthMemory) -> float:
+        """The push gate's share (0..1) in ``memory``: 1 from a detected push until
+        ``hold`` after it, then falling to 0 over ``decay``."""
+        return self._gate(memory.quiet)
+
     def _gate(self, quiet: float) -> float:
         """The growth's share (0..1) ``quiet`` s after the last detected push."""
         late = quiet - self.hold

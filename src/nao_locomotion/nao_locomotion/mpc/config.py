@@ -48,7 +48,9 @@ class MpcConfig:
     swing_path_weight: float = param(0.7, ONE, "before foothold_window a swing sole's x/y is "
                                      "weighed towards a smooth path from where it is to its "
                                      "foothold at this share of w_foothold's square root, "
-                                     "times the step's forward share |dx|/|d| (0 = off: the "
+                                     "times the step's forward share |dx|/|d|, times 1 - the "
+                                     "capture-growth gate's share (none while a detected "
+                                     "push is caught; 0 = off: the "
                                      "sole lagged early and landed short, docs/walking.md "
                                      "'The swing sole's path')", 0.0, 1.0)
     swing_path_lift: float = param(0.2, ONE, "swing progress until which the path holds the "

@@ -221,6 +221,9 @@ class ReferenceGenerator:
             error = capture_error(com[:2], com_velocity[:2], st.com_xy, v_world[0], omega)
             deviation, st.capture = self.growth.deviation(error, st.capture, st.yaw,
                                                           elapsed, vy)
+        # While a detected push is caught, the swing sole moves as the plan needs.
+        path_weight = self.path_weight * (
+            1.0 - (self.growth.gate(st.capture) if self.growth is not None else 0.0))
         self.footholds = np.full((2, 3), np.nan)
         swings = sorted((start, foot, touchdown) for foot in range(2)
                         for start, touchdown in schedule.swings(foot))
@@ -234,7 +237,7 @@ class ReferenceGenerator:
             target, yaw_td = self._swing_foot(p, schedule, foot, start, touchdown,
                                               positions[foot], com_path, yaws, v_world,
                                               capture + shift, standing[1 - foot], st.floor,
-                                              standing[foot][0])
+                                              standing[foot][0], path_weight)
             standing[foot] = (target, yaw_td)
         return p
 
@@ -255,7 +258,7 @@ class ReferenceGenerator:
                 p0[tilt] = n * (1.0 - scale)
 
     def _swing_foot(self, p, schedule, foot, start, touchdown, position, com_path, yaws,
-                    v_world, capture, other, floor, anchor):
+                    v_world, capture, other, floor, anchor, path_weight):
         """Fill one swing's rows of ``p``; returns its foothold (x, y) and yaw. It lands
         on ``floor`` (None: z = 0); its path starts at ``anchor`` (x, y): where the sole
         is, or its planned foothold for its second swing in the horizon."""
@@ -289,7 +292,7 @@ class ReferenceGenerator:
             window.append(touchdown)
         xy = slice(P_FOOT_XY.start + 2 * foot, P_FOOT_XY.start + 2 * foot + 2)
         early = [j for j in range(start, td) if progress[j] < self.foothold_window]
-        weight = (self.path_weight * forward_share(target - anchor, heading)
+        weight = (path_weight * forward_share(target - anchor, heading)
                   * max(0.0, 1.0 - abs(v_side) / self.path_side_speed))
         if early and weight > 0.0:
             p[early, P_FOOT_W.start + foot] = weight
