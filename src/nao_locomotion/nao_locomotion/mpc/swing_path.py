@@ -31,7 +31,7 @@ MIN_TRAVEL = 1e-3
 def smoothstep(s: np.ndarray | float) -> np.ndarray:
     """3s² - 2s³ of ``s`` clipped to [0, 1]: 0 and 1 with zero slope at both ends."""
     s = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
-    return s * s * (3.0 - 2.0 * s)
+    return np.asarray(s * s * (3.0 - 2.0 * s))
 
 
 def forward_share(travel: np.ndarray, heading: np.ndarray) -> float:
