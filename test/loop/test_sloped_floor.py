@@ -7,6 +7,10 @@ landed early or late by the slope times the step, on their edges, the stance sol
 rolled (loaded sole tilt from the floor p95 17°) and the robot fell at 3.5 s. Landing at
 the height of the stance soles' floor plane at the foothold (``floor_time`` 0.2) the loaded
 soles stay within 4.9° (p95) and it turns on (docs/walking.md, "The sloped floor").
+
+Both runs are without the swing path (``swing_path_weight`` 0), the walk these figures
+were measured on: with the path, this 5 s turn at z = 0 kept the loaded soles within 3.4°
+(p95) and did not fall (stop 11; not yet measured beyond it).
 """
 
 import numpy as np
@@ -42,11 +46,11 @@ def turn(settings):
 
 
 def test_landing_on_the_floor_plane_keeps_the_soles_flat_on_the_slope():
-    fell, tilt_p95 = turn(["mpc.floor_time=0.2"])
+    fell, tilt_p95 = turn(["mpc.floor_time=0.2", "mpc.swing_path_weight=0"])
     assert not fell
     assert tilt_p95 < 8.0
 
 
 def test_landing_at_z_0_the_soles_roll_and_it_falls():
-    fell, tilt_p95 = turn(["mpc.floor_time=0"])
+    fell, tilt_p95 = turn(["mpc.floor_time=0", "mpc.swing_path_weight=0"])
     assert fell and tilt_p95 > 12.0

@@ -221,8 +221,9 @@ class ReferenceGenerator:
             error = capture_error(com[:2], com_velocity[:2], st.com_xy, v_world[0], omega)
             deviation, st.capture = self.growth.deviation(error, st.capture, st.yaw,
                                                           elapsed, vy)
-        # While a detected push is caught, the swing sole moves as the plan needs.
-        path_weight = self.path_weight * (
+        # While a detected push is caught, and in the steps of a zero command (recovery
+        # steps standing, a stop's closing step), the swing sole moves as the plan needs.
+        path_weight = 0.0 if not moving else self.path_weight * (
             1.0 - (self.growth.gate(st.capture) if self.growth is not None else 0.0))
         self.footholds = np.full((2, 3), np.nan)
         swings = sorted((start, foot, touchdown) for foot in range(2)
