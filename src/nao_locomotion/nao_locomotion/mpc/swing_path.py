@@ -16,8 +16,8 @@ the swing in progress, the planned stance position for one that starts later in 
 horizon). The weight (a square-root factor of ``w_foothold``) is ``path_weight`` times the
 forward share |Δx| / |Δ| of the travel in the heading frame: on side steps an early
 sideways pull slowed the walk (0.81–0.93 of 0.15 m/s, against 0.96–1.01 without it).
-The references also fade it out with the sideways command and while the capture-growth
-gate is open (a detected push: the recovery step moves as the plan needs).
+The references also fade it out with the sideways command, and leave it out on a zero
+command and while the capture-growth gate is open (recovery steps move as the plan needs).
 """
 
 from __future__ import annotations
