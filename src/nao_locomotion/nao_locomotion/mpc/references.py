@@ -146,7 +146,7 @@ class ReferenceGenerator:
     floor_time: float = 0.0
     path_weight: float = 0.0
     path_lift: float = 0.0
-    path_side_speed: float = 0.05
+    path_side_speed: float = 0.01
     state: ReferenceState | None = None
 
     def reset(self):
@@ -288,14 +288,14 @@ class ReferenceGenerator:
             zref[start:touchdown] = z_td - np.cumsum(vz[start:touchdown][::-1])[::-1] * dt
         else:
             zref[start:] = position[2] + np.r_[0.0, np.cumsum(vz[start:-1])] * dt
-        window = [j for j in range(start, td) if progress[j] >= self.foothold_window]
-        if touchdown is not None:
-            window.append(touchdown)
+        nodes = np.arange(start, td)
+        late = progress[nodes] >= self.foothold_window
+        early = nodes[~late]
+        window = [*nodes[late], *([touchdown] if touchdown is not None else [])]
         xy = slice(P_FOOT_XY.start + 2 * foot, P_FOOT_XY.start + 2 * foot + 2)
-        early = [j for j in range(start, td) if progress[j] < self.foothold_window]
         weight = (path_weight * forward_share(target - anchor, heading)
                   * max(0.0, 1.0 - abs(v_side) / self.path_side_speed))
-        if early and weight > 0.0:
+        if early.size and weight > 0.0:
             p[early, P_FOOT_W.start + foot] = weight
             p[early, xy] = path_points(progress[early], anchor, target, self.path_lift)
         for j in window:
