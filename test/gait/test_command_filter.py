@@ -35,14 +35,17 @@ def test_non_finite_request_is_refused_and_previous_target_kept(params, bad):
 
 
 def surface_point(request, params):
-    """The point where the ray through ``request`` meets sum |c_i / l_i|^p = 1."""
+    """The point where the ray through ``request`` meets s^p + |c_z / l_z|^p = 1, s =
+    (|c_x / l_x|^q + |c_y / l_y|^q)^(1/q)."""
     c = np.asarray(request, dtype=float)
     limits = np.where(c >= 0.0, [params.max_forward_speed, params.max_lateral_speed,
                                  params.max_yaw_rate],
                       [params.max_backward_speed, params.max_lateral_speed,
                        params.max_yaw_rate])
-    p = params.combined_limit_exponent
-    return c / np.sum(np.abs(c / limits) ** p) ** (1.0 / p)
+    n = np.abs(c / limits)
+    p, q = params.combined_limit_exponent, params.side_limit_exponent
+    linear = (n[0] ** q + n[1] ** q) ** (1.0 / q)
+    return c / (linear ** p + n[2] ** p) ** (1.0 / p)
 
 
 def test_teleop_twist_keyboard_defaults_and_huge_values_are_scaled_along_their_direction(
@@ -95,6 +98,23 @@ def test_combined_requests_within_the_joint_limit_pass_and_beyond_it_are_scaled(
     box.request(*(full * (1.5, -0.5, 3.0)), 0.0)
     assert box.step(0.0).target.as_array() == pytest.approx(full * (0.5, -1 / 6, 1.0),
                                                             rel=0.01)
+
+
+def test_forward_with_sideways_meets_its_own_smaller_limit(params):
+    filt = VelocityCommandFilter(params)
+    # q = 1.2: (0.25/0.35)^1.2 + (0.1/0.15)^1.2 = 0.6678 + 0.6148 = 1.2825, to 1/1.2: 1.2304.
+    assert filt.request(0.25, 0.1, 0.0, 0.0).clamped
+    assert filt.step(0.0).target.as_array() == pytest.approx((0.2032, 0.0813, 0.0),
+                                                            abs=1e-4)
+    # The ellipse (q = 2) passes it: 0.51 + 0.44 < 1.
+    ellipse = VelocityCommandFilter(replace(params, side_limit_exponent=2.0))
+    assert not ellipse.request(0.25, 0.1, 0.0, 0.0).clamped
+    # Forward with turn does not see q.
+    for q in (1.2, 2.0):
+        turn = VelocityCommandFilter(replace(params, side_limit_exponent=q))
+        turn.request(0.5, 0.0, 1.0, 0.0)
+        vx = 1.0 / math.hypot(1.0 / 0.35, 2.0)   # on the ellipse, wz / vx = 2 kept
+        assert turn.step(0.0).target.as_array() == pytest.approx((vx, 0.0, 2.0 * vx))
 
 
 def test_an_axis_with_a_zero_limit_is_dropped_not_the_whole_request():

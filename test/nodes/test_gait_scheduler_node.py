@@ -35,8 +35,10 @@ def on_limit_surface(*request):
                                  CONFIG["max_yaw_rate"]],
                       [CONFIG["max_backward_speed"], CONFIG["max_lateral_speed"],
                        CONFIG["max_yaw_rate"]])
-    p = CONFIG["combined_limit_exponent"]
-    return tuple(c / np.sum(np.abs(c / limits) ** p) ** (1.0 / p))
+    n = np.abs(c / limits)
+    p, q = CONFIG["combined_limit_exponent"], CONFIG["side_limit_exponent"]
+    linear = (n[0] ** q + n[1] ** q) ** (1.0 / q)
+    return tuple(c / (linear ** p + n[2] ** p) ** (1.0 / p))
 
 
 TELEOP = on_limit_surface(0.5, 0.0, 1.0)   # teleop_twist_keyboard's default speeds

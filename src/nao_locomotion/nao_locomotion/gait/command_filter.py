@@ -4,12 +4,16 @@ A request (vx, vy forward/left in m/s, wz yaw rate in rad/s, all in the torso's 
 frame) is refused whole when any component is NaN or infinite. Otherwise a request beyond
 the robot's limits is scaled down along its own direction, so the robot still goes where
 it was pointed (a path's curvature wz/vx is kept), onto the limit surface
-sum |c_i / l_i|^p = 1 of its components normalised by their axis limits (vx by the
-forward or the backward limit; an axis whose limit is 0 is dropped first). For p = 2 that
-is an ellipsoid; each axis alone still reaches its limit, but the swing leg's joint speed
-is shared by the step's length, width and turn, so full speed on two axes at once asks
-for more than the motors give (forward 0.25 m/s with 0.5 rad/s fell where each alone
-walks, docs/walking.md). A large p approaches per-axis clamping. The filtered command
+``‖(‖(c_x, c_y)‖_q, c_z)‖_p = 1`` of its components c normalised by their axis limits
+(vx by the forward or the backward limit; an axis whose limit is 0 is dropped first;
+``‖a‖_p = (Σ |a_i|^p)^(1/p)``). For p = 2 and q = 2 that is an ellipsoid; each axis alone
+still reaches its limit, but the swing leg's joint speed is shared by the step's length,
+width and turn, so full speed on two axes at once asks for more than the motors give
+(forward 0.25 m/s with 0.5 rad/s fell where each alone walks, docs/walking.md), and a
+long step forward with a wide one sideways needs more of the swing ankle's roll than its
+range gives (forward 0.25 m/s with sideways 0.1 m/s made 0.76–0.79 of v_y), hence the
+smaller q of forward with sideways. A large exponent approaches per-axis clamping. The
+filtered command
 then moves toward the request at bounded acceleration (separate, usually larger,
 deceleration limits so a stop is quick), which gives the speed ramp the walk needs to
 start; a command that the per-axis ramps carry beyond the joint limit is scaled back.
@@ -47,9 +51,16 @@ class CommandFilterParams:
                                 "combined with a speed the joint limit below holds)",
                                 0.0, 3.0)
     combined_limit_exponent: float = param(2.0, "", "exponent p of the joint limit of "
-                                           "combined requests: sum |c_i / limit_i|^p <= 1 "
-                                           "(2: an ellipsoid; larger values approach the "
-                                           "per-axis limits alone)", 1.0, 100.0)
+                                           "combined requests: (s^p + |wz / limit|^p) <= 1, "
+                                           "s the forward-sideways size below (2: an "
+                                           "ellipse; larger values approach the per-axis "
+                                           "limits alone)", 1.0, 100.0)
+    side_limit_exponent: float = param(1.2, "", "exponent q of the joint limit's forward-"
+                                       "sideways size s = (|vx / limit|^q + |vy / limit|^q)"
+                                       "^(1/q) (2 with 0.25 m/s forward and 0.1 m/s "
+                                       "sideways: the swing ankle's roll reached its limit "
+                                       "and the walk made 0.76-0.79 of v_y; 1.2: 0.97-1.06, "
+                                       "docs/walking.md 'Forward and sideways')", 1.0, 100.0)
     max_linear_acceleration: float = param(0.2, "m/s^2", "acceleration limit of vx and vy "
                                            "when speeding up (0.2: 1 s ramp to 0.2 m/s)",
                                            0.01, 10.0)
@@ -155,7 +166,8 @@ class VelocityCommandFilter:
         return RequestVerdict(True, True, f"clamped velocity request {raw.tolist()} to "
                                           f"{np.round(limited, 4).tolist()} (limits "
                                           f"{low.tolist()}..{high.tolist()}, combined: "
-                                          "sum |c/limit|^p <= 1, p = "
+                                          "||(||(vx, vy)/limit||_q, wz/limit)||_p <= 1, "
+                                          f"q = {self.params.side_limit_exponent:g}, p = "
                                           f"{self.params.combined_limit_exponent:g})")
 
     def _limits(self) -> tuple[np.ndarray, np.ndarray]:
@@ -169,12 +181,8 @@ class VelocityCommandFilter:
         limit = np.where(command >= 0.0, high, -low)
         command = np.where(limit > 0.0, command, 0.0)
         normalised = np.divide(np.abs(command), limit, out=np.zeros(3), where=limit > 0.0)
-        largest = float(normalised.max())
-        if largest <= 0.0:
-            return command
-        exponent = self.params.combined_limit_exponent
-        # Factored by the largest component: a huge request raised to p would overflow.
-        size = largest * float(np.sum((normalised / largest) ** exponent)) ** (1.0 / exponent)
+        linear = _norm(normalised[:2], self.params.side_limit_exponent)
+        size = _norm(np.array([linear, normalised[2]]), self.params.combined_limit_exponent)
         return command if size <= 1.0 else command / size
 
     def step(self, t: float) -> FilteredCommand:
@@ -202,3 +210,11 @@ class VelocityCommandFilter:
         return FilteredCommand(VelocityCommand(*map(float, self._command)),
                                VelocityCommand(*map(float, self._target)))
 
+
+def _norm(values: np.ndarray, exponent: float) -> float:
+    """(Σ |v_i|^p)^(1/p) of non-negative ``values``, factored by the largest (a huge
+    request raised to p would overflow)."""
+    largest = float(values.max())
+    if largest <= 0.0:
+        return 0.0
+    return largest * float(np.sum((values / largest) ** exponent)) ** (1.0 / exponent)
