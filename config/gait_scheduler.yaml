@@ -13,7 +13,7 @@ gait_scheduler:
     max_yaw_rate: 1.0
     # exponent p of the joint limit of combined requests: (s^p + |wz / limit|^p) <= 1, s the forward-sideways size below (2: an ellipse; larger values approach the per-axis limits alone)
     combined_limit_exponent: 2.0
-    # exponent q of the joint limit's forward-sideways size s = (|vx / limit|^q + |vy / limit|^q)^(1/q) (2 with 0.25 m/s forward and 0.1 m/s sideways: the swing ankle's roll reached its limit and the walk made 0.76-0.79 of v_y; 1.2: 0.97-1.06, docs/walking.md 'Forward and sideways')
+    # exponent q of the joint limit's forward-sideways size s = (|vx / limit|^q + |vy / limit|^q)^(1/q) (2: at 0.25 m/s forward with 0.1 m/s sideways, inside the ellipse, the walk made 0.76-0.79 of v_y; on q = 1.2's limit, 0.95-1.05, docs/walking.md 'The sideways share')
     side_limit_exponent: 1.2
     # acceleration limit of vx and vy when speeding up (0.2: 1 s ramp to 0.2 m/s) [m/s^2]
     max_linear_acceleration: 0.2

@@ -9,14 +9,13 @@ it was pointed (a path's curvature wz/vx is kept), onto the limit surface
 ``‖a‖_p = (Σ |a_i|^p)^(1/p)``). For p = 2 and q = 2 that is an ellipsoid; each axis alone
 still reaches its limit, but the swing leg's joint speed is shared by the step's length,
 width and turn, so full speed on two axes at once asks for more than the motors give
-(forward 0.25 m/s with 0.5 rad/s fell where each alone walks, docs/walking.md), and a
-long step forward with a wide one sideways needs more of the swing ankle's roll than its
-range gives (forward 0.25 m/s with sideways 0.1 m/s made 0.76–0.79 of v_y), hence the
-smaller q of forward with sideways. A large exponent approaches per-axis clamping. The
-filtered command
-then moves toward the request at bounded acceleration (separate, usually larger,
-deceleration limits so a stop is quick), which gives the speed ramp the walk needs to
-start; a command that the per-axis ramps carry beyond the joint limit is scaled back.
+(forward 0.25 m/s with 0.5 rad/s fell where each alone walks, docs/walking.md), and
+forward with sideways reaches less still (0.25 m/s with 0.1 m/s, inside the ellipse, made
+0.76–0.79 of v_y), hence the smaller q there, set from what walks. A large exponent
+approaches per-axis clamping. The filtered command then moves toward the request at
+bounded acceleration (separate, usually larger, deceleration limits so a stop is quick),
+which gives the speed ramp the walk needs to start; a command that the per-axis ramps
+carry beyond the joint limit is scaled back.
 
 A request older than ``command_timeout`` is replaced by zero, so the robot stops when the
 process publishing ``/cmd_vel`` dies or goes quiet. The default, 1 s, is chosen for
@@ -57,10 +56,10 @@ class CommandFilterParams:
                                            "limits alone)", 1.0, 100.0)
     side_limit_exponent: float = param(1.2, "", "exponent q of the joint limit's forward-"
                                        "sideways size s = (|vx / limit|^q + |vy / limit|^q)"
-                                       "^(1/q) (2 with 0.25 m/s forward and 0.1 m/s "
-                                       "sideways: the swing ankle's roll reached its limit "
-                                       "and the walk made 0.76-0.79 of v_y; 1.2: 0.97-1.06, "
-                                       "docs/walking.md 'Forward and sideways')", 1.0, 100.0)
+                                       "^(1/q) (2: at 0.25 m/s forward with 0.1 m/s "
+                                       "sideways, inside the ellipse, the walk made "
+                                       "0.76-0.79 of v_y; on q = 1.2's limit, 0.95-1.05, "
+                                       "docs/walking.md 'The sideways share')", 1.0, 100.0)
     max_linear_acceleration: float = param(0.2, "m/s^2", "acceleration limit of vx and vy "
                                            "when speeding up (0.2: 1 s ramp to 0.2 m/s)",
                                            0.01, 10.0)
