@@ -12,10 +12,10 @@ from schedules import bare_references
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc.capture_growth import CaptureGrowth, GrowthMemory
 from nao_locomotion.mpc.preparation import copy_reference_state
-from nao_locomotion.mpc.references import GRAVITY
 
 DT, NODES, SWING_NODES = 0.02, 26, 15   # a 0.3 s swing from node 0, touchdown at node 15
 WIDTH, HEIGHT = 0.1, 0.3
+GRAVITY = 9.81  # m/s²
 
 
 def generator(gain, deadband=0.0, max_growth=100.0, bias_time=1.0, gate=(0.0, 0.0, 0.0, 0.0)):

@@ -37,10 +37,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-
-def _rot_z(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s], [s, c]])
+from nao_locomotion.mpc.heading_frame import rot_z
 
 
 @dataclass
@@ -96,7 +93,7 @@ class CaptureGrowth:
         moves over the ``elapsed`` s since the last call, the innovation clipped to the
         deadband. ``side_speed``: the command's v_y (m/s, heading frame).
         """
-        heading = _rot_z(yaw)
+        heading = rot_z(yaw)
         local = heading.T @ np.asarray(error) - memory.bias
         band = np.array([self.deadband, self.deadband + self.sway_time * abs(side_speed)])
         share = min(1.0, elapsed / self.bias_time)

@@ -38,7 +38,9 @@ import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc.capture_growth import CaptureGrowth, GrowthMemory, capture_error
+from nao_locomotion.mpc.dynamics import GRAVITY
 from nao_locomotion.mpc.floor_plane import FloorPlane, follow_floor
+from nao_locomotion.mpc.heading_frame import rot_z, wrap_angle
 from nao_locomotion.mpc.ocp import (
     N_PARAM,
     P_ANG_MOM,
@@ -60,7 +62,7 @@ from nao_locomotion.mpc.ocp import (
 )
 from nao_locomotion.mpc.swing_path import forward_share, path_points
 
-GRAVITY = 9.81
+G = -float(GRAVITY[2])  #: gravity's magnitude (m/s²)
 #: Longest time between two ticks the references integrate the command over (s): a
 #: longer gap (a paused loop) is not walked off in one tick.
 MAX_TICK_GAP = 0.2
@@ -81,11 +83,6 @@ class ReferenceState:
     t: float
     capture: GrowthMemory = field(default_factory=GrowthMemory)
     floor: FloorPlane | None = None
-
-
-def _rot_z(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s], [s, c]])
 
 
 @dataclass
@@ -176,7 +173,7 @@ class ReferenceGenerator:
         positions, sole_yaws, normals = soles
         vx, vy, wz = (float(c) for c in command)
         n1, dt = schedule.contact.shape[0], schedule.dt
-        centre = np.mean([positions[f, :2] + _rot_z(sole_yaws[f]) @ self.corner_centre
+        centre = np.mean([positions[f, :2] + rot_z(sole_yaws[f]) @ self.corner_centre
                           for f in range(2)], axis=0)
         if self.state is None:
             self.state = ReferenceState(com[:2].copy(), float(yaw), t)
@@ -186,12 +183,12 @@ class ReferenceGenerator:
         if self.floor_time > 0.0:
             st.floor = follow_floor(st.floor, positions, normals, schedule.contact[0] > 0.5,
                                     elapsed, self.floor_time)
-        st.yaw = float(yaw + np.clip(_wrap(st.yaw + wz * elapsed - yaw), -self.yaw_slack,
+        st.yaw = float(yaw + np.clip(wrap_angle(st.yaw + wz * elapsed - yaw), -self.yaw_slack,
                                      self.yaw_slack))
         moving = abs(vx) + abs(vy) + abs(wz) > 1e-6
         stepping = bool(np.any(schedule.contact < 0.5))
         if moving:
-            st.com_xy = st.com_xy + _rot_z(st.yaw) @ np.array([vx, vy]) * elapsed
+            st.com_xy = st.com_xy + rot_z(st.yaw) @ np.array([vx, vy]) * elapsed
         elif not stepping:
             st.com_xy = st.com_xy + (centre - st.com_xy) * min(1.0, elapsed / self.relax_time)
         # Stepping on a zero command the reference stays put: following the soles' centre
@@ -213,8 +210,8 @@ class ReferenceGenerator:
         p[:, P_BASE_Z] = self.base_height
         p[:, P_YAW] = yaws
         n_stance = np.maximum(schedule.contact.sum(axis=1), 1.0)
-        p[:, P_FORCE_Z] = schedule.contact * (self.mass * GRAVITY / (4.0 * n_stance))[:, None]
-        omega = np.sqrt(GRAVITY / max(float(com[2]), MIN_COM_HEIGHT))
+        p[:, P_FORCE_Z] = schedule.contact * (self.mass * G / (4.0 * n_stance))[:, None]
+        omega = np.sqrt(G / max(float(com[2]), MIN_COM_HEIGHT))
         capture = self.capture_gain * (com_velocity[:2] - v_world[0]) / omega
         deviation = np.zeros(2)
         if self.growth is not None:
@@ -272,7 +269,7 @@ class ReferenceGenerator:
         end = touchdown if touchdown is not None else n1
         rate = np.diff(progress[start:start + 2]).item() if end - start > 1 else 0.0
         t_swing = dt / rate if rate > 1e-6 else FALLBACK_SWING_TIME
-        heading = _rot_z(yaws[td])
+        heading = rot_z(yaws[td])
         # Sideways the trailing sole cannot close in past the stance width: side_step_lead
         # of the share |v_y| T_swing / 2 moves outwards on either sole (the leading one
         # steps further, the trailing one closes in less).
@@ -320,16 +317,16 @@ class ReferenceGenerator:
         other_xy, other_yaw = other
         side = 1.0 if foot == 0 else -1.0
         nominal = float(self.sole_offsets[0, 1] - self.sole_offsets[1, 1])
-        yaw = other_yaw + float(np.clip(_wrap(yaw - other_yaw), -self.max_foot_yaw,
+        yaw = other_yaw + float(np.clip(wrap_angle(yaw - other_yaw), -self.max_foot_yaw,
                                         self.max_foot_yaw))
         mid = 0.5 * (yaw + other_yaw)
-        rel = _rot_z(-mid) @ (target - other_xy)
+        rel = rot_z(-mid) @ (target - other_xy)
         rel[0] = np.clip(rel[0], -self.max_step_length, self.max_step_length)
         # Yawed soles swing their toes (and heels) sideways: keep that much more apart.
         clearance = (self.min_width_fraction * nominal
                      + self.toe_length * abs(np.sin(yaw - other_yaw)))
         rel[1] = side * np.clip(side * rel[1], clearance, nominal + self.max_extra_width)
-        return other_xy + _rot_z(mid) @ rel, yaw
+        return other_xy + rot_z(mid) @ rel, yaw
 
 
 def _weight_root(weights: tuple[float, float], command: float, full: float) -> float:
@@ -337,7 +334,3 @@ def _weight_root(weights: tuple[float, float], command: float, full: float) -> f
     ``weights[1]`` at |command| ≥ ``full``."""
     share = min(1.0, abs(command) / full)
     return float(np.sqrt(weights[0] + (weights[1] - weights[0]) * share))
-
-
-def _wrap(angle: float) -> float:
-    return float((angle + np.pi) % (2 * np.pi) - np.pi)
