@@ -32,6 +32,13 @@ def test_the_plane_passes_through_the_soles_with_their_normal():
             == pytest.approx(0.1 * np.tan(SLOPE)))
 
 
+def test_a_plane_tilted_less_than_level_slope_is_level_at_its_point():
+    point = np.array([0.0, 0.0, 0.004])
+    for slope, rise in ((np.radians(0.9), 0.0), (np.radians(1.1), 0.1 * np.tan(np.radians(1.1)))):
+        plane = FloorPlane(sloped_normal(slope), point)
+        assert plane.height_at(np.array([0.1, 0.0])) == pytest.approx(0.004 + rise)
+
+
 def test_the_normal_is_filtered_and_a_swing_sole_is_not_floor():
     level = FloorPlane(np.array([0.0, 0.0, 1.0]), np.zeros(3))
     tilted = sloped_normal()

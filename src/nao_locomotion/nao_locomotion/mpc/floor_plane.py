@@ -25,6 +25,10 @@ MAX_SLOPE = np.radians(15.0)
 #: floor: the plane keeps its last pose (walking 0.35 m/s it otherwise followed rolled
 #: stance soles, up to 10° off the slope).
 MAX_ROLL = np.radians(4.0)
+#: A plane tilted less than this (rad) is taken as level at its point's height: on a level
+#: floor the estimate's normal is off by about 0.5°, and with that noise in every
+#: touchdown height 2 of 75 target walks fell (docs/walking.md, "The sloped floor").
+LEVEL_SLOPE = np.radians(1.0)
 
 
 @dataclass
@@ -35,8 +39,11 @@ class FloorPlane:
     point: np.ndarray
 
     def height_at(self, xy: np.ndarray) -> float:
-        """Height z (m) of the plane at world ``xy`` (2,) m."""
+        """Height z (m) of the plane at world ``xy`` (2,) m (its point's height while it
+        is tilted less than ``LEVEL_SLOPE``)."""
         n = self.normal
+        if np.linalg.norm(n[:2]) < np.sin(LEVEL_SLOPE):
+            return float(self.point[2])
         return float(self.point[2] - (n[0] * (xy[0] - self.point[0])
                                       + n[1] * (xy[1] - self.point[1])) / n[2])
 
