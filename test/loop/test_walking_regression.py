@@ -60,6 +60,7 @@ def test_walks_forward_at_0_2():
     assert moved[0] >= 0.6 * asked, f"walked {moved[0]:.3f} m of {asked:.3f} m"
     assert abs(moved[1]) < 0.1
     assert figures["width_min_m"] > SOLES_CLEAR
+    assert figures["soles_touching_ticks"] == 0
 
 
 def test_walks_forward_at_0_2_with_40ms_plan_latency():

@@ -86,6 +86,12 @@ def stance_width(records: Sequence[TickRecord]) -> dict[str, float]:
             "width_min_m": float(np.min(lateral[both]))}
 
 
+def soles_touching(records: Sequence[TickRecord]) -> dict[str, int]:
+    """Ticks in which the feet touched each other (MuJoCo contacts between their boxes,
+    read at the sensor samples)."""
+    return {"soles_touching_ticks": int(sum(r.soles_touching for r in records))}
+
+
 def estimator_error(records: Sequence[TickRecord]) -> dict[str, float]:
     """Estimate vs ground truth: velocity RMSE (m/s), orientation error (deg), drift.
 

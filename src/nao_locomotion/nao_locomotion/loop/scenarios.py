@@ -219,6 +219,7 @@ def evaluate(scenario: Scenario, records: list[TickRecord]) -> dict:
     out["recovery_steps"] = records[-1].recovery_steps if records else 0
     out.update(metrics.stance_slip(records))
     out.update(metrics.stance_width(records))
+    out.update(metrics.soles_touching(records))
     out.update(metrics.estimator_error(records))
     if scenario.steady is not None:
         start, end = scenario.steady

@@ -125,6 +125,7 @@ class TickRecord:
     mpc_slack: float = 0.0  #: largest slack of the plan (SI unit of its row)
     mpc_violation: float = float("nan")  #: constraint violation of the plan applied
     recovery_steps: int = 0  #: recovery steps the gait scheduler started so far
+    soles_touching: bool = False  #: the feet touched each other in a sample of the tick
 
 
 def _yaw(quat_xyzw: np.ndarray) -> float:
@@ -187,11 +188,13 @@ class StackLoop:
     def tick(self, profile: Profile) -> TickRecord:
         """Advance one control period and answer the new tick."""
         peak = np.zeros(len(MOTOR_JOINTS))
+        touching = False
         for _ in range(self._samples_per_tick):
             self.sim.step(self._sensor_steps)
             self._feed_estimator()
             self.delivery.deliver(self.sim.controller, self.sim.time)
             peak = np.maximum(peak, np.abs(self.last_observation.true_v))
+            touching |= self.last_observation.soles_touching
         obs, est, t = self.last_observation, self.estimate, self.sim.time
         self.command_filter.request(*profile(t), t)
         filtered = self.command_filter.step(t)
@@ -246,7 +249,7 @@ class StackLoop:
             mpc_cause=outcome.reason.split(":")[0] if result is None else result.cause,
             mpc_slack=0.0 if result is None else result.slack,
             mpc_violation=float("nan") if result is None else result.constraint_violation,
-            recovery_steps=self.gait.recovery_steps)
+            recovery_steps=self.gait.recovery_steps, soles_touching=touching)
 
     def run(self, duration: float, profile: Profile,
             pushes: dict[float, tuple[float, float, float]] | None = None,

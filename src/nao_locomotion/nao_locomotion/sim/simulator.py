@@ -81,7 +81,8 @@ class SimMeasurement:
     origin; the rest zero), ``fsr[sole]``: (4,) pad forces N, ``true_sole_wrench``:
     the full contact wrench, all in the sole frame.
     Ground truth torso: ``base_pos`` (m, world), ``base_quat_xyzw``, ``base_lin_vel`` and
-    ``base_ang_vel`` in torso axes (m/s, rad/s).
+    ``base_ang_vel`` in torso axes (m/s, rad/s). ``soles_touching``: the two feet's
+    collision boxes are in contact with each other (ground truth).
     """
 
     time: float
@@ -101,6 +102,7 @@ class SimMeasurement:
     base_lin_vel: np.ndarray
     base_ang_vel: np.ndarray
     fallen: bool
+    soles_touching: bool = False
 
 
 def _xyzw(wxyz: np.ndarray) -> np.ndarray:
@@ -271,4 +273,10 @@ class Simulator:
             fsr=fsr, sole_wrench=wrench, true_sole_wrench=true_wrench,
             base_pos=base_pos, base_quat_xyzw=_xyzw(self._q_t[3:7]),
             base_lin_vel=rot.T @ self._v_t[:3], base_ang_vel=self._v_t[3:6].copy(),
-            fallen=bool(fallen))
+            fallen=bool(fallen), soles_touching=self._soles_touching())
+
+    def _soles_touching(self) -> bool:
+        """Whether a contact of this step joins the left and the right foot's geoms."""
+        g1, g2 = self.data.contact.geom1, self.data.contact.geom2
+        left, right = (geom for geom, _ in self._feet)
+        return bool(np.any(((g1 == left) & (g2 == right)) | ((g1 == right) & (g2 == left))))
