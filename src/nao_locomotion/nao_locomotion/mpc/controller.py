@@ -132,7 +132,9 @@ class CentroidalMPC:
                                  cfg.capture_growth_decay)
             if cfg.capture_growth_gain > 0.0 else None, floor_time=cfg.floor_time,
             path_weight=cfg.swing_path_weight, path_lift=cfg.swing_path_lift,
-            path_side_speed=cfg.swing_path_side_speed)
+            path_side_speed=cfg.swing_path_side_speed,
+            sole_outline=corners[:, :2] if cfg.w_sole_clearance > 0.0 else None,
+            clearance_margin=cfg.sole_clearance_margin)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

@@ -20,7 +20,9 @@ Per stage k (x_k, u_k, p_k) the OCP has
   nominal posture, zero joint velocity, even weight split) plus what makes it walk: CoM
   x/y, base height and orientation (yaw) references integrated from the command, the hip
   yaw-pitch coupling, and a soft foothold for the swing foot: x/y in late swing, yaw over
-  the whole swing (a foot that turns freely early in swing lands twisted). Terminal cost =
+  the whole swing (a foot that turns freely early in swing lands twisted), and a one-sided
+  penalty on a swing sole coming sideways closer to the other sole than their outlines
+  allow (:mod:`~nao_locomotion.mpc.sole_clearance`). Terminal cost =
   factor × the state part of the stage cost.
 
 NAO's single hip yaw-pitch motor: both hip yaw-pitch joints stay free in the model, tied by a
@@ -56,7 +58,11 @@ P_TILT_REF = slice(28, 32)
 P_SIDE_W = 32
 #: square root of the arms' joint velocity weight (set from the command)
 P_ARM_W = 33
-N_PARAM = 34
+#: per foot (x, y, ψ, c) of the sideways clearance a swing sole keeps: the other sole's
+#: origin x/y (m, world), the frame's yaw ψ (rad) and the gap c (m,
+#: :mod:`~nao_locomotion.mpc.sole_clearance`); per foot its weight's square root (0 or 1)
+P_CLEAR, P_CLEAR_W = slice(34, 42), slice(42, 44)
+N_PARAM = 44
 
 N_VEL_ROWS = 6 * len(SOLE_FRAMES)
 CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
@@ -193,7 +199,19 @@ class CentroidalOcp:
             yaw_error = rot[1, 0] * ca.cos(yaw) - rot[0, 0] * ca.sin(yaw)
             r.append(weight * np.sqrt(cfg.w_foothold) * (pos[0:2] - target))
             r.append(p[P_YAW_W][foot] * np.sqrt(cfg.w_foot_yaw) * yaw_error)
+            r.append(p[P_CLEAR_W][foot] * np.sqrt(cfg.w_sole_clearance)
+                     * self._clearance_shortfall(foot, pos, p))
         return ca.vertcat(*r)
+
+    @staticmethod
+    def _clearance_shortfall(foot, pos, p):
+        """How far (m) the sole ``foot`` is inside its sideways clearance from the other
+        sole (0 outside it): a one-sided penalty, active where the linearisation point
+        is inside, so the swing sole is free to move but not against the other sole."""
+        x, y, yaw, gap = (p[P_CLEAR][4 * foot + i] for i in range(4))
+        side = 1.0 if foot == 0 else -1.0
+        lateral = side * (-ca.sin(yaw) * (pos[0] - x) + ca.cos(yaw) * (pos[1] - y))
+        return ca.fmax(0.0, gap - lateral)
 
     def terminal_residual(self, x, p):
         return np.sqrt(self.config.terminal_factor) * self.state_residual(x, p)
