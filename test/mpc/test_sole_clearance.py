@@ -5,24 +5,20 @@ symmetric about the frame at their mean yaw, their origins level fore and aft: t
 clearance's extreme corners face each other, so the boxes touch exactly at that gap.
 """
 
+import casadi as ca
 import mujoco
 import numpy as np
-import pinocchio as pin
 import pytest
+from schedules import bare_references, single_step
 
-from nao_locomotion.model import CORNER_FRAMES, SOLE_FRAMES
 from nao_locomotion.model.robot_model import load_robot_model
-from nao_locomotion.mpc.sole_clearance import lateral_clearance, swing_clearance
+from nao_locomotion.mpc.ocp import P_CLEAR, P_CLEAR_W
+from nao_locomotion.mpc.sole_clearance import lateral_clearance, sole_corners
 
 
 @pytest.fixture(scope="module")
 def outline():
-    robot = load_robot_model()
-    data = robot.model.createData()
-    pin.framesForwardKinematics(robot.model, data, robot.nominal_configuration())
-    sole = data.oMf[robot.frame_id(SOLE_FRAMES[0])]
-    return np.array([sole.actInv(data.oMf[robot.frame_id(c)].translation)[:2]
-                     for c in CORNER_FRAMES[SOLE_FRAMES[0]]])
+    return sole_corners(load_robot_model().model)[:, :2]
 
 
 def box_distance(outline, yaw_difference, gap):
@@ -56,11 +52,34 @@ def test_parallel_soles_touch_at_their_inner_edges(outline):
     assert lateral_clearance(outline, 0.0) == pytest.approx(-2 * outline[:, 1].min())
 
 
-def test_a_swing_keeps_the_larger_clearance_of_its_yaws(outline):
-    toe_in = lateral_clearance(outline, np.radians(-20))
-    # The left sole turning right by 20° (toes in) from parallel; then the right sole
-    # turning right by 20° from the left's yaw 0 (its toes out of the left's way).
-    assert swing_clearance(outline, 0, [0.0, np.radians(-20)], 0.0) == pytest.approx(toe_in)
-    heels_in = lateral_clearance(outline, np.radians(20))
-    assert swing_clearance(outline, 1, [0.0, np.radians(-20)], 0.0) == pytest.approx(heels_in)
-    assert heels_in < toe_in
+def test_the_clearance_grows_with_the_yaw_difference_and_toes_in_need_more(outline):
+    toe_in, heels_in = (lateral_clearance(outline, np.radians(d)) for d in (-20.0, 20.0))
+    assert lateral_clearance(outline, 0.0) < heels_in < toe_in
+
+
+def test_the_symbolic_clearance_is_the_numeric_one(outline):
+    dyaw = ca.SX.sym("dyaw")
+    f = ca.Function("clearance", [dyaw], [lateral_clearance(outline, dyaw)])
+    for d in np.radians([-35.0, -5.0, 0.0, 12.0, 40.0]):
+        assert float(f(d)) == pytest.approx(lateral_clearance(outline, d), abs=1e-12)
+
+
+def test_the_references_set_the_clearance_over_the_swing_and_touchdown():
+    nodes, start, length = 26, 3, 15
+    schedule = single_step(0.0, horizon=nodes - 1, start=start, length=length, foot=1)
+    soles = (np.array([[0.01, 0.05, 0.0], [0.0, -0.05, 0.0]]), np.array([0.17, 0.0]),
+             np.tile([0.0, 0.0, 1.0], (2, 1)))
+
+    def clearance_rows(clearance):
+        ref = bare_references(clearance=clearance)
+        return ref.stage_references(0.0, schedule, (0.0, 0.0, 0.5),
+                                    np.array([0.0, 0.0, 0.3]), np.zeros(3), 0.0, soles)
+
+    p = clearance_rows(True)
+    swing = np.arange(start, start + length + 1)   # the swing's nodes and its touchdown
+    weight = p[:, P_CLEAR_W.start + 1]
+    assert np.all(weight[swing] == 1.0) and not np.delete(weight, swing).any()
+    assert not p[:, P_CLEAR_W.start].any()
+    # The right sole swings: it keeps clear of the left one where it stands.
+    assert np.all(p[swing, P_CLEAR.start + 3:P_CLEAR.start + 6] == [0.01, 0.05, 0.17])
+    assert not clearance_rows(False)[:, P_CLEAR_W].any()

@@ -50,6 +50,7 @@ from nao_locomotion.mpc.preparation import Preparation, copy_reference_state
 from nao_locomotion.mpc.qp_setup import build_qps
 from nao_locomotion.mpc.references import ReferenceGenerator
 from nao_locomotion.mpc.result import MpcResult, Observation
+from nao_locomotion.mpc.sole_clearance import sole_corners
 from nao_locomotion.mpc.stage_bounds import StageBounds
 from nao_locomotion.mpc.standing_pose import balanced_standing_configuration
 from nao_locomotion.mpc.warm_start import shifted_plan, standing_guess
@@ -102,10 +103,7 @@ class CentroidalMPC:
 
     def _reference_generator(self, q_nominal) -> ReferenceGenerator:
         cfg = self.config
-        pin.framesForwardKinematics(self.model, self.data, q_nominal)
-        corners = np.array([pin.SE3(self.data.oMf[self.model.getFrameId(SOLE_FRAMES[0])])
-                            .actInv(self.data.oMf[self.model.getFrameId(c)].translation)
-                            for c in self.ocp.dyn.contact_frames[:4]])
+        corners = sole_corners(self.model)
         corner_centre = corners.mean(axis=0)[:2]
         sole_y = 0.5 * cfg.stance_width
         offsets = np.array([[-corner_centre[0], sole_y], [-corner_centre[0], -sole_y]])
@@ -133,8 +131,7 @@ class CentroidalMPC:
             if cfg.capture_growth_gain > 0.0 else None, floor_time=cfg.floor_time,
             path_weight=cfg.swing_path_weight, path_lift=cfg.swing_path_lift,
             path_side_speed=cfg.swing_path_side_speed,
-            sole_outline=corners[:, :2] if cfg.w_sole_clearance > 0.0 else None,
-            clearance_margin=cfg.sole_clearance_margin)
+            clearance=cfg.w_sole_clearance > 0.0)
 
     # ---- API -------------------------------------------------------------------------
     def reset(self):

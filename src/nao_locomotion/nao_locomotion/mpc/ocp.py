@@ -45,6 +45,7 @@ from nao_locomotion.mpc.dynamics import (
     tangent_diff,
 )
 from nao_locomotion.mpc.kinematics import SymbolicKinematics, quat_to_rotation
+from nao_locomotion.mpc.sole_clearance import lateral_clearance, sole_corners
 
 #: Layout of the stage parameter vector p_k (per foot entries: left, right).
 P_CONTACT, P_SWING_VZ, P_SWING_ZREF = slice(0, 2), slice(2, 4), slice(4, 6)
@@ -58,11 +59,11 @@ P_TILT_REF = slice(28, 32)
 P_SIDE_W = 32
 #: square root of the arms' joint velocity weight (set from the command)
 P_ARM_W = 33
-#: per foot (x, y, ψ, c) of the sideways clearance a swing sole keeps: the other sole's
-#: origin x/y (m, world), the frame's yaw ψ (rad) and the gap c (m,
-#: :mod:`~nao_locomotion.mpc.sole_clearance`); per foot its weight's square root (0 or 1)
-P_CLEAR, P_CLEAR_W = slice(34, 42), slice(42, 44)
-N_PARAM = 44
+#: per foot (x, y, ψ) of the other sole, which a swing sole keeps its sideways clearance
+#: from (:mod:`~nao_locomotion.mpc.sole_clearance`): origin x/y (m, world), yaw (rad); per
+#: foot that penalty's weight's square root (0 or 1)
+P_CLEAR, P_CLEAR_W = slice(34, 40), slice(40, 42)
+N_PARAM = 42
 
 N_VEL_ROWS = 6 * len(SOLE_FRAMES)
 CORNERS: tuple[str, ...] = tuple(c for sole in SOLE_FRAMES for c in CORNER_FRAMES[sole])
@@ -97,6 +98,7 @@ class CentroidalOcp:
         # Joints in ``joints`` that are not leg joints are arms: their velocity weight is a
         # stage parameter (docs/walking.md, "Arm swing").
         self._legs = np.array([n in LEG_JOINTS for n in names])
+        self.sole_outline = sole_corners(model)[:, :2]
         self._sole_kin = [(self.kin.frame_placement(s), self.kin.frame_jacobian(s))
                           for s in SOLE_FRAMES]
         self._build_functions()
@@ -200,18 +202,23 @@ class CentroidalOcp:
             r.append(weight * np.sqrt(cfg.w_foothold) * (pos[0:2] - target))
             r.append(p[P_YAW_W][foot] * np.sqrt(cfg.w_foot_yaw) * yaw_error)
             r.append(p[P_CLEAR_W][foot] * np.sqrt(cfg.w_sole_clearance)
-                     * self._clearance_shortfall(foot, pos, p))
+                     * self._clearance_shortfall(foot, rot, pos, p))
         return ca.vertcat(*r)
 
-    @staticmethod
-    def _clearance_shortfall(foot, pos, p):
-        """How far (m) the sole ``foot`` is inside its sideways clearance from the other
-        sole (0 outside it): a one-sided penalty, active where the linearisation point
-        is inside, so the swing sole is free to move but not against the other sole."""
-        x, y, yaw, gap = (p[P_CLEAR][4 * foot + i] for i in range(4))
+    def _clearance_shortfall(self, foot, rot, pos, p):
+        """How far (m) the sole ``foot`` (rotation ``rot``, origin ``pos``) is inside the
+        sideways clearance of its outline, at its yaw, from the other sole, plus
+        ``sole_clearance_margin`` (0 outside it). One-sided: the penalty acts where the
+        linearisation point is inside, so the swing sole moves freely elsewhere."""
+        x, y, other_yaw = (p[P_CLEAR][3 * foot + i] for i in range(3))
+        co, so = ca.cos(other_yaw), ca.sin(other_yaw)
+        # The sole's yaw from the other's, from its x axis: no wrap at ±π.
+        relative = ca.atan2(co * rot[1, 0] - so * rot[0, 0], co * rot[0, 0] + so * rot[1, 0])
+        mid = other_yaw + 0.5 * relative
         side = 1.0 if foot == 0 else -1.0
-        lateral = side * (-ca.sin(yaw) * (pos[0] - x) + ca.cos(yaw) * (pos[1] - y))
-        return ca.fmax(0.0, gap - lateral)
+        gap = side * (-ca.sin(mid) * (pos[0] - x) + ca.cos(mid) * (pos[1] - y))
+        needed = lateral_clearance(self.sole_outline, side * relative)
+        return ca.fmax(0.0, needed + self.config.sole_clearance_margin - gap)
 
     def terminal_residual(self, x, p):
         return np.sqrt(self.config.terminal_factor) * self.state_residual(x, p)

@@ -19,7 +19,7 @@ Frames: world z up; the command (vx, vy, wz) is in the base heading frame (m/s, 
   swing in the horizon is at its own planned foothold), weighted over swing progress
   ≥ ``foothold_window`` and at touchdown; the yaw target ψ(k_td) is weighted over the whole swing;
 * sideways clearance of a swing sole from the other one, over the swing and at touchdown:
-  the other sole's x/y and the gap their outlines need (:meth:`ReferenceGenerator._clearance`);
+  the other sole's x/y and yaw where it stands (:meth:`ReferenceGenerator._clearance`);
 * swing height reference z_ref_k integrated backwards from the floor's height at the
   foothold at touchdown (:mod:`~nao_locomotion.mpc.floor_plane`: the plane through the
   stance soles with their measured normal; with ``floor_time`` 0 the floor at z = 0), for
@@ -64,7 +64,6 @@ from nao_locomotion.mpc.ocp import (
     P_YAW,
     P_YAW_W,
 )
-from nao_locomotion.mpc.sole_clearance import swing_clearance
 from nao_locomotion.mpc.swing_path import forward_share, path_points
 
 G = -float(GRAVITY[2])  #: gravity's magnitude (m/s²)
@@ -118,10 +117,9 @@ class ReferenceGenerator:
         path_weight: square-root share of the foothold weight on the swing path before
             ``foothold_window`` (the MpcConfig ``swing_path_weight``; 0: no path);
             path_lift, path_side_speed (m/s): ``swing_path_lift``, ``swing_path_side_speed``.
-        sole_outline: (k, 2) x/y (m) of the left sole's outline corners in its frame, from
-            which a swing sole's sideways clearance from the other is set
-            (:mod:`~nao_locomotion.mpc.sole_clearance`; None: no clearance rows);
-            clearance_margin (m): ``sole_clearance_margin``.
+        clearance: set the rows of a swing sole's sideways clearance from the other
+            (:mod:`~nao_locomotion.mpc.sole_clearance`; the MpcConfig
+            ``w_sole_clearance`` > 0).
     """
 
     mass: float
@@ -153,8 +151,7 @@ class ReferenceGenerator:
     path_weight: float = 0.0
     path_lift: float = 0.0
     path_side_speed: float = 0.01
-    sole_outline: np.ndarray | None = None
-    clearance_margin: float = 0.0
+    clearance: bool = False
     state: ReferenceState | None = None
 
     def reset(self):
@@ -247,8 +244,7 @@ class ReferenceGenerator:
                                               positions[foot], com_path, yaws, v_world,
                                               capture + shift, standing[1 - foot], st.floor,
                                               standing[foot][0], path_weight)
-            self._clearance(p, foot, start, touchdown, (standing[foot][1], yaw_td),
-                            standing[1 - foot])
+            self._clearance(p, foot, start, touchdown, standing[1 - foot])
             standing[foot] = (target, yaw_td)
         return p
 
@@ -318,20 +314,14 @@ class ReferenceGenerator:
             self.footholds[foot] = [target[0], target[1], 0.0]
         return target, yaw_td
 
-    def _clearance(self, p, foot, start, touchdown, yaws, other):
-        """The sideways clearance rows of one swing of ``foot`` (its nodes and touchdown):
-        from the ``other`` sole's (x/y, yaw) where it stands, in the frame halfway between
-        its yaw and the swing's touchdown yaw, the outlines' clearance over the swing's
-        ``yaws`` (lift-off, touchdown; rad) plus ``clearance_margin``."""
-        if self.sole_outline is None:
+    def _clearance(self, p, foot, start, touchdown, other):
+        """The sideways clearance rows of one swing of ``foot``, over its nodes and its
+        touchdown: the ``other`` sole's (x/y, yaw) where it stands."""
+        if not self.clearance:
             return
-        other_xy, other_yaw = other
+        (x, y), yaw = other
         last = touchdown + 1 if touchdown is not None else p.shape[0]
-        mid = other_yaw + 0.5 * wrap_angle(yaws[1] - other_yaw)
-        gap = swing_clearance(self.sole_outline, foot,
-                              [other_yaw + wrap_angle(y - other_yaw) for y in yaws], other_yaw)
-        row = slice(P_CLEAR.start + 4 * foot, P_CLEAR.start + 4 * foot + 4)
-        p[start:last, row] = [other_xy[0], other_xy[1], mid, gap + self.clearance_margin]
+        p[start:last, P_CLEAR.start + 3 * foot:P_CLEAR.start + 3 * foot + 3] = [x, y, yaw]
         p[start:last, P_CLEAR_W.start + foot] = 1.0
 
     def _reachable(self, foot, target, yaw, other):
