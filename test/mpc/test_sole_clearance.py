@@ -8,11 +8,15 @@ clearance's extreme corners face each other, so the boxes touch exactly at that 
 import casadi as ca
 import mujoco
 import numpy as np
+import pinocchio as pin
 import pytest
 from schedules import bare_references, single_step
 
+from nao_locomotion.model import SOLE_FRAMES
 from nao_locomotion.model.robot_model import load_robot_model
-from nao_locomotion.mpc.ocp import P_CLEAR, P_CLEAR_W
+from nao_locomotion.mpc import CentroidalMPC, MpcConfig
+from nao_locomotion.mpc.heading_frame import rot_z
+from nao_locomotion.mpc.ocp import N_PARAM, P_CLEAR, P_CLEAR_W
 from nao_locomotion.mpc.sole_clearance import lateral_clearance, sole_corners
 
 
@@ -83,3 +87,40 @@ def test_the_references_set_the_clearance_over_the_swing_and_touchdown():
     # The right sole swings: it keeps clear of the left one where it stands.
     assert np.all(p[swing, P_CLEAR.start + 3:P_CLEAR.start + 6] == [0.01, 0.05, 0.17])
     assert not clearance_rows(False)[:, P_CLEAR_W].any()
+
+
+@pytest.fixture(scope="module")
+def ocp():
+    return CentroidalMPC(MpcConfig(horizon_nodes=5), load_robot_model()).ocp
+
+
+@pytest.mark.parametrize(("foot", "offset", "other_yaw", "inside"), [
+    (1, 0.06, 0.3, True), (1, 0.06, -0.3, True), (0, -0.07, 0.0, True),
+    (0, -0.2, 0.2, False), (1, 0.09, 0.0, False), (0, -0.09, 0.0, False)])
+def test_the_stage_cost_charges_the_shortfall_from_the_clearance(ocp, foot, offset, other_yaw,
+                                                                 inside):
+    """The cost's growth from the clearance rows is w (clearance + margin − gap)⁺², the
+    gap and the yaws from pinocchio's placement of the swing sole at the nominal pose."""
+    x = np.r_[np.zeros(6), ocp.q_nominal]
+    data = ocp.kin.model.createData()
+    pin.framesForwardKinematics(ocp.kin.model, data, ocp.q_nominal)
+    sole = data.oMf[ocp.kin.model.getFrameId(SOLE_FRAMES[foot])]
+    position, yaw = sole.translation[:2], float(np.arctan2(sole.rotation[1, 0],
+                                                           sole.rotation[0, 0]))
+    other = position + np.array([0.0, offset])  # the other sole, `offset` to the swing sole's side
+    p = np.zeros(N_PARAM)
+    p[P_CLEAR.start + 3 * foot:P_CLEAR.start + 3 * foot + 3] = [*other, other_yaw]
+
+    def cost(weight):
+        p[P_CLEAR_W.start + foot] = weight
+        u = np.zeros(ocp.nu)
+        return float(ca.sumsqr(ocp.stage_residual(ca.DM(x), ca.DM(u), ca.DM(p))))
+
+    side = 1.0 if foot == 0 else -1.0
+    mid = 0.5 * (yaw + other_yaw)
+    gap = side * (rot_z(mid).T @ (position - other))[1]
+    needed = lateral_clearance(ocp.sole_outline, side * (yaw - other_yaw))
+    shortfall = max(0.0, needed + ocp.config.sole_clearance_margin - gap)
+    assert cost(1.0) - cost(0.0) == pytest.approx(
+        ocp.config.w_sole_clearance * shortfall ** 2, rel=1e-9, abs=1e-12)
+    assert (shortfall > 0.0) == inside
