@@ -80,7 +80,7 @@ centroidal_mpc:
     # weight of a swing sole's sideways shortfall from the clearance its outline needs from the other sole's plus sole_clearance_margin (one-sided; 0 = off: the feet brushed each other turning and side-stepping, docs/walking.md 'The feet touching') [m^-2]
     w_sole_clearance: 1.0e+05
     # sideways margin a swing sole keeps beyond touching the other sole [m]
-    sole_clearance_margin: 0.01
+    sole_clearance_margin: 0.0025
     # terminal cost = this factor times the stage state cost [dimensionless]
     terminal_factor: 10.0
     # swing progress (0 lift-off .. 1 touchdown) from which the foothold cost applies [dimensionless]

@@ -124,7 +124,7 @@ class MpcConfig:
                                     "sole's plus sole_clearance_margin (one-sided; 0 = off: the "
                                     "feet brushed each other turning and side-stepping, "
                                     "docs/walking.md 'The feet touching')", 0.0, W_MAX)
-    sole_clearance_margin: float = param(0.01, "m", "sideways margin a swing sole keeps beyond "
+    sole_clearance_margin: float = param(0.0025, "m", "sideways margin a swing sole keeps beyond "
                                          "touching the other sole", 0.0, 0.1)
     terminal_factor: float = param(10.0, ONE, "terminal cost = this factor times the stage state "
                                    "cost", 0.0, 1.0e4)
