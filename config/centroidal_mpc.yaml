@@ -77,9 +77,9 @@ centroidal_mpc:
     w_foothold: 10000.0
     # weight of a swing sole's yaw to its target [rad^-2]
     w_foot_yaw: 100.0
-    # weight of a swing sole's sideways shortfall from the clearance its outline needs from the other sole's plus sole_clearance_margin (one-sided; 0 = off: the feet brushed each other turning and side-stepping, docs/walking.md 'The feet touching') [m^-2]
-    w_sole_clearance: 1.0e+05
-    # sideways margin a swing sole keeps beyond touching the other sole [m]
+    # weight of a swing sole's shortfall from being apart from the other sole, sideways or fore and aft, by their outlines' clearance plus sole_clearance_margin (one-sided; 0 = off: the feet brushed each other turning and side-stepping, docs/walking.md 'The feet touching') [m^-2]
+    w_sole_clearance: 30000.0
+    # margin a swing sole keeps beyond touching the other sole [m]
     sole_clearance_margin: 0.0025
     # terminal cost = this factor times the stage state cost [dimensionless]
     terminal_factor: 10.0

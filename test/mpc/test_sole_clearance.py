@@ -17,7 +17,7 @@ from nao_locomotion.model.robot_model import load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig
 from nao_locomotion.mpc.heading_frame import rot_z
 from nao_locomotion.mpc.ocp import N_PARAM, P_CLEAR, P_CLEAR_W
-from nao_locomotion.mpc.sole_clearance import lateral_clearance, sole_corners
+from nao_locomotion.mpc.sole_clearance import fore_aft_clearance, lateral_clearance, sole_corners
 
 
 @pytest.fixture(scope="module")
@@ -25,15 +25,16 @@ def outline():
     return sole_corners(load_robot_model().model)[:, :2]
 
 
-def box_distance(outline, yaw_difference, gap):
+def box_distance(outline, yaw_difference, gap, ahead=0.0):
     """MuJoCo's signed distance (m) between the two sole boxes, the left sole yawed
-    +Δψ/2 and the right −Δψ/2, origins ``gap`` apart sideways."""
+    +Δψ/2 and the right −Δψ/2, origins ``gap`` apart sideways and the left one ``ahead``
+    of the right one fore and aft."""
     lo, hi = outline.min(axis=0), outline.max(axis=0)
     centre, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
     bodies = []
     for side, yaw in ((1.0, 0.5 * yaw_difference), (-1.0, -0.5 * yaw_difference)):
         rot = np.array([[np.cos(yaw), -np.sin(yaw)], [np.sin(yaw), np.cos(yaw)]])
-        x, y = rot @ [centre[0], side * centre[1]] + [0.0, side * gap / 2]
+        x, y = rot @ [centre[0], side * centre[1]] + [side * ahead / 2, side * gap / 2]
         bodies.append(f'<body pos="{x} {y} 0" euler="0 0 {np.degrees(yaw)}">'
                       f'<geom type="box" size="{half[0]} {half[1]} 0.01"/></body>')
     model = mujoco.MjModel.from_xml_string(
@@ -50,6 +51,14 @@ def test_the_boxes_touch_at_the_clearance(outline, degrees):
     assert box_distance(outline, dyaw, gap) == pytest.approx(0.0, abs=1e-6)
     assert box_distance(outline, dyaw, gap + 2e-3) > 1e-3
     assert box_distance(outline, dyaw, gap - 2e-3) < -1e-4
+
+
+@pytest.mark.parametrize("degrees", [0.0, 15.0, -30.0])
+def test_the_boxes_are_apart_beyond_the_fore_aft_clearance(outline, degrees):
+    dyaw = np.radians(degrees)
+    ahead = fore_aft_clearance(outline, dyaw)
+    assert box_distance(outline, dyaw, 0.0, ahead + 2e-3) > 1e-3
+    assert box_distance(outline, dyaw, 0.0, ahead - 2e-2) < 0.0
 
 
 def test_parallel_soles_touch_at_their_inner_edges(outline):
@@ -95,19 +104,21 @@ def ocp():
 
 
 @pytest.mark.parametrize(("foot", "offset", "other_yaw", "inside"), [
-    (1, 0.06, 0.3, True), (1, 0.06, -0.3, True), (0, -0.07, 0.0, True),
-    (0, -0.2, 0.2, False), (1, 0.09, 0.0, False), (0, -0.09, 0.0, False)])
+    (1, (0.0, 0.06), 0.3, True), (1, (0.0, 0.06), -0.3, True), (0, (0.0, -0.07), 0.0, True),
+    (0, (0.0, -0.2), 0.2, False), (1, (0.0, 0.09), 0.0, False), (0, (0.0, -0.09), 0.0, False),
+    (1, (0.12, 0.06), 0.2, True), (1, (-0.175, 0.06), 0.0, False), (0, (0.3, -0.05), 0.1, False)])
 def test_the_stage_cost_charges_the_shortfall_from_the_clearance(ocp, foot, offset, other_yaw,
                                                                  inside):
-    """The cost's growth from the clearance rows is w (clearance + margin − gap)⁺², the
-    gap and the yaws from pinocchio's placement of the swing sole at the nominal pose."""
+    """The cost's growth from the clearance rows is w s⁺², s the smaller of the sideways
+    and the fore-aft shortfall (clearance + margin − distance), the distances and yaws
+    from pinocchio's placement of the swing sole at the nominal pose."""
     x = np.r_[np.zeros(6), ocp.q_nominal]
     data = ocp.kin.model.createData()
     pin.framesForwardKinematics(ocp.kin.model, data, ocp.q_nominal)
     sole = data.oMf[ocp.kin.model.getFrameId(SOLE_FRAMES[foot])]
     position, yaw = sole.translation[:2], float(np.arctan2(sole.rotation[1, 0],
                                                            sole.rotation[0, 0]))
-    other = position + np.array([0.0, offset])  # the other sole, `offset` to the swing sole's side
+    other = position + np.array(offset)   # the other sole, sideways on the swing sole's side
     p = np.zeros(N_PARAM)
     p[P_CLEAR.start + 3 * foot:P_CLEAR.start + 3 * foot + 3] = [*other, other_yaw]
 
@@ -117,10 +128,10 @@ def test_the_stage_cost_charges_the_shortfall_from_the_clearance(ocp, foot, offs
         return float(ca.sumsqr(ocp.stage_residual(ca.DM(x), ca.DM(u), ca.DM(p))))
 
     side = 1.0 if foot == 0 else -1.0
-    mid = 0.5 * (yaw + other_yaw)
-    gap = side * (rot_z(mid).T @ (position - other))[1]
-    needed = lateral_clearance(ocp.sole_outline, side * (yaw - other_yaw))
-    shortfall = max(0.0, needed + ocp.config.sole_clearance_margin - gap)
+    along, across = rot_z(0.5 * (yaw + other_yaw)).T @ (position - other)
+    dyaw, margin = side * (yaw - other_yaw), ocp.config.sole_clearance_margin
+    shortfall = max(0.0, min(lateral_clearance(ocp.sole_outline, dyaw) + margin - side * across,
+                             fore_aft_clearance(ocp.sole_outline, dyaw) + margin - abs(along)))
     assert cost(1.0) - cost(0.0) == pytest.approx(
         ocp.config.w_sole_clearance * shortfall ** 2, rel=1e-9, abs=1e-12)
     assert (shortfall > 0.0) == inside

@@ -45,7 +45,11 @@ from nao_locomotion.mpc.dynamics import (
     tangent_diff,
 )
 from nao_locomotion.mpc.kinematics import SymbolicKinematics, quat_to_rotation
-from nao_locomotion.mpc.sole_clearance import lateral_clearance, sole_corners
+from nao_locomotion.mpc.sole_clearance import (
+    fore_aft_clearance,
+    lateral_clearance,
+    sole_corners,
+)
 
 #: Layout of the stage parameter vector p_k (per foot entries: left, right).
 P_CONTACT, P_SWING_VZ, P_SWING_ZREF = slice(0, 2), slice(2, 4), slice(4, 6)
@@ -206,19 +210,25 @@ class CentroidalOcp:
         return ca.vertcat(*r)
 
     def _clearance_shortfall(self, foot, rot, pos, p):
-        """How far (m) the sole ``foot`` (rotation ``rot``, origin ``pos``) is inside the
-        sideways clearance of its outline, at its yaw, from the other sole, plus
-        ``sole_clearance_margin`` (0 outside it). One-sided: the penalty acts where the
-        linearisation point is inside, so the swing sole moves freely elsewhere."""
+        """How far (m) the sole ``foot`` (rotation ``rot``, origin ``pos``) is from being
+        apart from the other sole, sideways or fore and aft (the nearer), by the
+        clearances of their outlines at its yaw plus ``sole_clearance_margin`` (0 when
+        apart). One-sided: the penalty acts where the linearisation point is inside, so
+        the swing sole moves freely elsewhere."""
         x, y, other_yaw = (p[P_CLEAR][3 * foot + i] for i in range(3))
         co, so = ca.cos(other_yaw), ca.sin(other_yaw)
         # The sole's yaw from the other's, from its x axis: no wrap at ±π.
         relative = ca.atan2(co * rot[1, 0] - so * rot[0, 0], co * rot[0, 0] + so * rot[1, 0])
         mid = other_yaw + 0.5 * relative
         side = 1.0 if foot == 0 else -1.0
-        gap = side * (-ca.sin(mid) * (pos[0] - x) + ca.cos(mid) * (pos[1] - y))
-        needed = lateral_clearance(self.sole_outline, side * relative)
-        return ca.fmax(0.0, needed + self.config.sole_clearance_margin - gap)
+        dx, dy = pos[0] - x, pos[1] - y
+        margin = self.config.sole_clearance_margin
+        sideways = (lateral_clearance(self.sole_outline, side * relative) + margin
+                    - side * (-ca.sin(mid) * dx + ca.cos(mid) * dy))
+        fore_aft = (fore_aft_clearance(self.sole_outline, side * relative) + margin
+                    - ca.fabs(ca.cos(mid) * dx + ca.sin(mid) * dy))
+        # Apart on either axis is apart: a sole a step ahead may come closer sideways.
+        return ca.fmax(0.0, ca.fmin(sideways, fore_aft))
 
     def terminal_residual(self, x, p):
         return np.sqrt(self.config.terminal_factor) * self.state_residual(x, p)

@@ -10,8 +10,13 @@ closer. Parallel NAO soles (inner edges 38.8 mm from the origin) touch at a gap 
 77.6 mm; toes turned 30° towards each other need 132 mm, heels turned towards each other
 101 mm (the toe reaches 110 mm ahead of the origin, the heel 50 mm behind).
 
-The OCP (:mod:`~nao_locomotion.mpc.ocp`) penalises a swing sole's gap below this
-clearance, at the plan's yaw of each node, plus a margin.
+Along that frame's x axis both outlines have the same extent (mirror images about it),
+so they are apart fore and aft when the origins' x distance exceeds its length: 160 mm
+parallel. A sole landing a step ahead of the other, turned, is clear that way however
+close it comes sideways.
+
+The OCP (:mod:`~nao_locomotion.mpc.ocp`) penalises a swing sole's shortfall from being
+apart on either axis, at the plan's yaw of each node, plus a margin.
 """
 
 from __future__ import annotations
@@ -47,3 +52,12 @@ def lateral_clearance(outline, yaw_difference):
     s, c = ca.sin(0.5 * yaw_difference), ca.cos(0.5 * yaw_difference)
     reach = reduce(ca.fmin, [float(x) * s + float(y) * c for x, y in np.asarray(outline)])
     return -2.0 * reach
+
+
+def fore_aft_clearance(outline, yaw_difference):
+    """The smallest distance (m) along the mean-yaw frame's x axis between the sole origins
+    at which the outlines are apart fore and aft: the length of their common extent.
+    Arguments as :func:`lateral_clearance`."""
+    s, c = ca.sin(0.5 * yaw_difference), ca.cos(0.5 * yaw_difference)
+    along = [float(x) * c - float(y) * s for x, y in np.asarray(outline)]
+    return reduce(ca.fmax, along) - reduce(ca.fmin, along)
