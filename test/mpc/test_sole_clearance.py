@@ -106,7 +106,9 @@ def ocp():
 @pytest.mark.parametrize(("foot", "offset", "other_yaw", "inside"), [
     (1, (0.0, 0.06), 0.3, True), (1, (0.0, 0.06), -0.3, True), (0, (0.0, -0.07), 0.0, True),
     (0, (0.0, -0.2), 0.2, False), (1, (0.0, 0.09), 0.0, False), (0, (0.0, -0.09), 0.0, False),
-    (1, (0.12, 0.06), 0.2, True), (1, (-0.175, 0.06), 0.0, False), (0, (0.3, -0.05), 0.1, False)])
+    (1, (0.12, 0.06), 0.2, True), (1, (-0.175, 0.06), 0.0, False), (0, (0.3, -0.05), 0.1, False),
+    # a step ahead or behind, turned: the fore-aft shortfall is the smaller one
+    (1, (0.15, 0.03), 0.3, True), (1, (-0.15, 0.04), -0.3, True)])
 def test_the_stage_cost_charges_the_shortfall_from_the_clearance(ocp, foot, offset, other_yaw,
                                                                  inside):
     """The cost's growth from the clearance rows is w s⁺², s the smaller of the sideways
