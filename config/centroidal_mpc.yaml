@@ -77,8 +77,8 @@ centroidal_mpc:
     w_foothold: 10000.0
     # weight of a swing sole's yaw to its target [rad^-2]
     w_foot_yaw: 100.0
-    # weight of a swing sole's shortfall from being apart from the other sole, sideways or fore and aft, by their outlines' clearance plus sole_clearance_margin (one-sided; 0 = off: the feet brushed each other turning and side-stepping, docs/walking.md 'The feet touching') [m^-2]
-    w_sole_clearance: 30000.0
+    # weight of a swing sole's shortfall from being apart from the other sole, sideways or fore and aft, by their outlines' clearance plus sole_clearance_margin (one-sided; 0 = off, the default: 3e4 halved the feet's touching but landed the soles 0.5-0.9° more tilted, docs/walking.md 'The feet touching') [m^-2]
+    w_sole_clearance: 0.0
     # margin a swing sole keeps beyond touching the other sole [m]
     sole_clearance_margin: 0.0025
     # terminal cost = this factor times the stage state cost [dimensionless]

@@ -100,7 +100,7 @@ def test_the_references_set_the_clearance_over_the_swing_and_touchdown():
 
 @pytest.fixture(scope="module")
 def ocp():
-    return CentroidalMPC(MpcConfig(horizon_nodes=5), load_robot_model()).ocp
+    return CentroidalMPC(MpcConfig(horizon_nodes=5, w_sole_clearance=3e4), load_robot_model()).ocp
 
 
 @pytest.mark.parametrize(("foot", "offset", "other_yaw", "inside"), [

@@ -119,12 +119,13 @@ class MpcConfig:
                               "swing and touchdown)", 0.0, W_MAX)
     w_foot_yaw: float = param(100.0, "rad^-2", "weight of a swing sole's yaw to its target",
                               0.0, W_MAX)
-    w_sole_clearance: float = param(3.0e4, "m^-2", "weight of a swing sole's shortfall from "
+    w_sole_clearance: float = param(0.0, "m^-2", "weight of a swing sole's shortfall from "
                                     "being apart from the other sole, sideways or fore and "
                                     "aft, by their outlines' clearance plus "
-                                    "sole_clearance_margin (one-sided; 0 = off: the feet "
-                                    "brushed each other turning and side-stepping, "
-                                    "docs/walking.md 'The feet touching')", 0.0, W_MAX)
+                                    "sole_clearance_margin (one-sided; 0 = off, the default: "
+                                    "3e4 halved the feet's touching but landed the soles "
+                                    "0.5-0.9° more tilted, docs/walking.md 'The feet "
+                                    "touching')", 0.0, W_MAX)
     sole_clearance_margin: float = param(0.0025, "m", "margin a swing sole keeps beyond touching "
                                          "the other sole", 0.0, 0.1)
     terminal_factor: float = param(10.0, ONE, "terminal cost = this factor times the stage state "
