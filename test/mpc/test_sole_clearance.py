@@ -22,7 +22,8 @@ from nao_locomotion.mpc.sole_clearance import fore_aft_clearance, lateral_cleara
 
 @pytest.fixture(scope="module")
 def outline():
-    return sole_corners(load_robot_model().model)[:, :2]
+    robot = load_robot_model()
+    return sole_corners(robot.model, robot.nominal_configuration())[:, :2]
 
 
 def box_distance(outline, yaw_difference, gap, ahead=0.0):

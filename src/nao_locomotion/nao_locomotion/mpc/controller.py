@@ -103,7 +103,7 @@ class CentroidalMPC:
 
     def _reference_generator(self, q_nominal) -> ReferenceGenerator:
         cfg = self.config
-        corners = sole_corners(self.model)
+        corners = sole_corners(self.model, q_nominal)
         corner_centre = corners.mean(axis=0)[:2]
         sole_y = 0.5 * cfg.stance_width
         offsets = np.array([[-corner_centre[0], sole_y], [-corner_centre[0], -sole_y]])

@@ -102,7 +102,7 @@ class CentroidalOcp:
         # Joints in ``joints`` that are not leg joints are arms: their velocity weight is a
         # stage parameter (docs/walking.md, "Arm swing").
         self._legs = np.array([n in LEG_JOINTS for n in names])
-        self.sole_outline = sole_corners(model)[:, :2]
+        self.sole_outline = sole_corners(model, q_nominal)[:, :2]
         self._sole_kin = [(self.kin.frame_placement(s), self.kin.frame_jacobian(s))
                           for s in SOLE_FRAMES]
         self._build_functions()
@@ -205,8 +205,9 @@ class CentroidalOcp:
             yaw_error = rot[1, 0] * ca.cos(yaw) - rot[0, 0] * ca.sin(yaw)
             r.append(weight * np.sqrt(cfg.w_foothold) * (pos[0:2] - target))
             r.append(p[P_YAW_W][foot] * np.sqrt(cfg.w_foot_yaw) * yaw_error)
-            r.append(p[P_CLEAR_W][foot] * np.sqrt(cfg.w_sole_clearance)
-                     * self._clearance_shortfall(foot, rot, pos, p))
+            if cfg.w_sole_clearance > 0.0:  # off: the cost exactly as without the term
+                r.append(p[P_CLEAR_W][foot] * np.sqrt(cfg.w_sole_clearance)
+                         * self._clearance_shortfall(foot, rot, pos, p))
         return ca.vertcat(*r)
 
     def _clearance_shortfall(self, foot, rot, pos, p):

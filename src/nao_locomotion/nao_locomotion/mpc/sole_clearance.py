@@ -30,11 +30,12 @@ import pinocchio as pin
 from nao_locomotion.model import CORNER_FRAMES, SOLE_FRAMES
 
 
-def sole_corners(model: pin.Model) -> np.ndarray:
+def sole_corners(model: pin.Model, q: np.ndarray) -> np.ndarray:
     """(4, 3) corners (m) of the left sole's outline in its sole frame, in
-    ``CORNER_FRAMES`` order (the right sole's are their mirror image)."""
+    ``CORNER_FRAMES`` order (the right sole's are their mirror image), placed at the
+    configuration ``q`` (they are fixed to the sole: any q gives them)."""
     data = model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    pin.framesForwardKinematics(model, data, q)
     sole = data.oMf[model.getFrameId(SOLE_FRAMES[0])]
     return np.array([sole.actInv(data.oMf[model.getFrameId(c)].translation)
                      for c in CORNER_FRAMES[SOLE_FRAMES[0]]])
