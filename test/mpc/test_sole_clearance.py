@@ -1,4 +1,5 @@
-"""The sideways clearance of two sole outlines against MuJoCo's box-box distance.
+"""The clearances of two sole outlines against MuJoCo's box-box distance, and the MPC's
+clearance rows.
 
 Two boxes shaped as NAO's soles (the robot model's corner frames) are placed mirror-
 symmetric about the frame at their mean yaw, their origins level fore and aft: there the
@@ -17,13 +18,13 @@ from nao_locomotion.model.robot_model import load_robot_model
 from nao_locomotion.mpc import CentroidalMPC, MpcConfig
 from nao_locomotion.mpc.heading_frame import rot_z
 from nao_locomotion.mpc.ocp import N_PARAM, P_CLEAR, P_CLEAR_W
-from nao_locomotion.mpc.sole_clearance import fore_aft_clearance, lateral_clearance, sole_corners
+from nao_locomotion.mpc.sole_clearance import fore_aft_clearance, lateral_clearance, sole_outline
 
 
 @pytest.fixture(scope="module")
 def outline():
     robot = load_robot_model()
-    return sole_corners(robot.model, robot.nominal_configuration())[:, :2]
+    return sole_outline(robot.model, robot.nominal_configuration())
 
 
 def box_distance(outline, yaw_difference, gap, ahead=0.0):

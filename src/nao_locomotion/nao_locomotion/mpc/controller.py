@@ -50,7 +50,6 @@ from nao_locomotion.mpc.preparation import Preparation, copy_reference_state
 from nao_locomotion.mpc.qp_setup import build_qps
 from nao_locomotion.mpc.references import ReferenceGenerator
 from nao_locomotion.mpc.result import MpcResult, Observation
-from nao_locomotion.mpc.sole_clearance import sole_corners
 from nao_locomotion.mpc.stage_bounds import StageBounds
 from nao_locomotion.mpc.standing_pose import balanced_standing_configuration
 from nao_locomotion.mpc.warm_start import shifted_plan, standing_guess
@@ -103,15 +102,15 @@ class CentroidalMPC:
 
     def _reference_generator(self, q_nominal) -> ReferenceGenerator:
         cfg = self.config
-        corners = sole_corners(self.model, q_nominal)
-        corner_centre = corners.mean(axis=0)[:2]
+        outline = self.ocp.sole_outline
+        corner_centre = outline.mean(axis=0)
         sole_y = 0.5 * cfg.stance_width
         offsets = np.array([[-corner_centre[0], sole_y], [-corner_centre[0], -sole_y]])
         cmm = pin.computeCentroidalMap(self.model, self.data, q_nominal)
         yaw_inertia = float(cmm[5, 5])
         return ReferenceGenerator(
             self.ocp.mass, yaw_inertia, float(q_nominal[2]), offsets, corner_centre,
-            toe_length=float(corners[:, 0].max()), foothold_window=cfg.foothold_window,
+            toe_length=float(outline[:, 0].max()), foothold_window=cfg.foothold_window,
             capture_gain=cfg.capture_gain, slack=cfg.com_reference_slack,
             yaw_slack=cfg.yaw_reference_slack, relax_time=cfg.com_relax_time,
             max_step_length=cfg.max_step_length, min_width_fraction=cfg.min_width_fraction,

@@ -20,9 +20,9 @@ Per stage k (x_k, u_k, p_k) the OCP has
   nominal posture, zero joint velocity, even weight split) plus what makes it walk: CoM
   x/y, base height and orientation (yaw) references integrated from the command, the hip
   yaw-pitch coupling, and a soft foothold for the swing foot: x/y in late swing, yaw over
-  the whole swing (a foot that turns freely early in swing lands twisted), and a one-sided
-  penalty on a swing sole coming sideways closer to the other sole than their outlines
-  allow (:mod:`~nao_locomotion.mpc.sole_clearance`). Terminal cost =
+  the whole swing (a foot that turns freely early in swing lands twisted), and optionally
+  (``w_sole_clearance`` > 0) a one-sided penalty on a swing sole coming closer to the other
+  sole than their outlines allow (:mod:`~nao_locomotion.mpc.sole_clearance`). Terminal cost =
   factor × the state part of the stage cost.
 
 NAO's single hip yaw-pitch motor: both hip yaw-pitch joints stay free in the model, tied by a
@@ -48,7 +48,7 @@ from nao_locomotion.mpc.kinematics import SymbolicKinematics, quat_to_rotation
 from nao_locomotion.mpc.sole_clearance import (
     fore_aft_clearance,
     lateral_clearance,
-    sole_corners,
+    sole_outline,
 )
 
 #: Layout of the stage parameter vector p_k (per foot entries: left, right).
@@ -102,7 +102,7 @@ class CentroidalOcp:
         # Joints in ``joints`` that are not leg joints are arms: their velocity weight is a
         # stage parameter (docs/walking.md, "Arm swing").
         self._legs = np.array([n in LEG_JOINTS for n in names])
-        self.sole_outline = sole_corners(model, q_nominal)[:, :2]
+        self.sole_outline = sole_outline(model, q_nominal)
         self._sole_kin = [(self.kin.frame_placement(s), self.kin.frame_jacobian(s))
                           for s in SOLE_FRAMES]
         self._build_functions()

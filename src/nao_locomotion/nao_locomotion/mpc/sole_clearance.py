@@ -1,4 +1,5 @@
-"""How far apart sideways two soles must stand so that their outlines do not overlap.
+"""How far apart two soles must stand, sideways or fore and aft, for their outlines not to
+overlap.
 
 The measure is taken in the frame at the soles' mean yaw m, between the sole origins'
 y coordinates there: ``gap = (p_left − p_right) · (−sin m, cos m)`` (m). With the left
@@ -30,14 +31,14 @@ import pinocchio as pin
 from nao_locomotion.model import CORNER_FRAMES, SOLE_FRAMES
 
 
-def sole_corners(model: pin.Model, q: np.ndarray) -> np.ndarray:
-    """(4, 3) corners (m) of the left sole's outline in its sole frame, in
+def sole_outline(model: pin.Model, q: np.ndarray) -> np.ndarray:
+    """(4, 2) x/y (m) of the left sole's outline corners in its sole frame, in
     ``CORNER_FRAMES`` order (the right sole's are their mirror image), placed at the
     configuration ``q`` (they are fixed to the sole: any q gives them)."""
     data = model.createData()
     pin.framesForwardKinematics(model, data, q)
     sole = data.oMf[model.getFrameId(SOLE_FRAMES[0])]
-    return np.array([sole.actInv(data.oMf[model.getFrameId(c)].translation)
+    return np.array([sole.actInv(data.oMf[model.getFrameId(c)].translation)[:2]
                      for c in CORNER_FRAMES[SOLE_FRAMES[0]]])
 
 
