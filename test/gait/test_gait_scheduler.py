@@ -156,6 +156,24 @@ def test_late_touchdown_extends_the_swing_within_its_bound():
     assert sched.touchdowns[0] == (LEFT, pytest.approx(0.66), "forced")
 
 
+def test_double_support_waits_for_the_landed_sole_within_its_bound():
+    def bounced(t, s):
+        # The left sole lands at 0.6 (nominal), bounces off from 0.62 to 0.74, then stays.
+        return (not (0.3 <= t < 0.6 or 0.62 <= t < 0.74), not (0.74 <= t < 1.04))
+
+    sched = make()
+    times, flags = run(sched, 0.0, 1.2, command(vx=0.1), bounced)
+    assert switch_times(times, flags, RIGHT)[:1] == [(0.7, 0.0)]  # lifts off regardless
+    sched = make(max_double_support_extension=0.06)
+    times, flags = run(sched, 0.0, 1.2, command(vx=0.1), bounced)
+    assert switch_times(times, flags, RIGHT)[:1] == [(0.74, 0.0)]  # once the left is loaded
+    # Never loaded: the right lifts off at the bound, 0.7 + 0.06.
+    sched = make(max_double_support_extension=0.06)
+    times, flags = run(sched, 0.0, 1.2, command(vx=0.1),
+                       lambda t, s: (not (0.3 <= t < 0.6 or t >= 0.62), True))
+    assert switch_times(times, flags, RIGHT)[:1] == [(0.76, 0.0)]
+
+
 def test_extended_swing_descends_at_the_late_speed():
     sched = make(max_swing_extension=0.06, late_descent_speed=0.05)
     run(sched, 0.0, 0.62, command(vx=0.1), lambda t, s: (t < 0.3, True))

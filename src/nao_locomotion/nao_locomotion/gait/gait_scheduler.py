@@ -17,7 +17,9 @@ velocity command:
 Measured contact (from the estimator) adapts the timing: a touchdown after
 ``touchdown_min_progress`` of the swing ends it early (stance now, everything after it
 re-planned); a sole still in the air at the nominal touchdown keeps swinging, descending
-at ``late_descent_speed``, for at most ``max_swing_extension``.
+at ``late_descent_speed``, for at most ``max_swing_extension``; a double support whose
+landed sole is measured unloaded when it should end (it struck and bounced off) waits for
+it, for at most ``max_double_support_extension``, before the other sole lifts.
 
 Recovery steps (``recovery_steps``): standing or in double support, an estimated capture
 point more than ``capture_margin`` outside the polygon of both soles
@@ -73,6 +75,9 @@ class GaitParams:
                                        "end for a measured touchdown", 0.0, 0.5)
     late_descent_speed: float = param(0.05, "m/s", "downward speed reference of a sole "
                                       "swinging past its nominal end", 0.0, 1.0)
+    max_double_support_extension: float = param(
+        0.0, "s", "longest a double support waits past its end for the sole that will "
+        "carry the next swing to be measured loaded", 0.0, 0.5)
     recovery_steps: bool = param(True, "", "take a recovery step when the estimated "
                                  "capture point leaves the support polygon by more than "
                                  "capture_margin (standing, or in double support)")
@@ -102,7 +107,7 @@ class Phase:
     end: float
     swing_foot: int = -1
     nominal_end: float = math.inf
-    extended: bool = False
+    extended: bool = False  #: a swing or double support waiting past its end
     touched_down: bool = False
     recovery: bool = False
 
@@ -269,6 +274,8 @@ class GaitScheduler:
                     self.current = replace(cur, end=cur.nominal_end + extension,
                                            extended=True)
                     continue
+            if self._wait_for_support(t, measured):
+                continue
             if t + _EPS < self.current.end:
                 return
             ended = self.current
@@ -280,6 +287,23 @@ class GaitScheduler:
                 ended, self._next_foot, self._closing_left, self.mode)
             if ended is self._cut and self.current.kind == "swing":
                 self.current = replace(self.current, recovery=True)
+
+    def _wait_for_support(self, t: float, measured: tuple[bool, bool] | None) -> bool:
+        """Extend a walking double support whose next stance sole is measured unloaded at
+        its end, or end an extended one once that sole is loaded; True when it did."""
+        cur, wait = self.current, self.params.max_double_support_extension
+        swing_next = self.mode != "stopping" or self._closing_left > 0
+        if (cur.kind != "double_support" or measured is None or cur is self._cut
+                or not swing_next or wait <= 0.0):
+            return False
+        loaded = measured[1 - self._next_foot]
+        if cur.extended and loaded and t + _EPS < cur.end:
+            self.current = replace(cur, end=t)
+            return True
+        if not cur.extended and not loaded and t + _EPS >= cur.end:
+            self.current = replace(cur, end=cur.end + wait, extended=True)
+            return True
+        return False
 
     def _following(self, last: Phase, foot: int, closing: int, mode: str
                    ) -> tuple[Phase, int, int, str]:
