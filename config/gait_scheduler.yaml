@@ -46,7 +46,7 @@ gait_scheduler:
     # downward speed reference of a sole swinging past its nominal end [m/s]
     late_descent_speed: 0.05
     # longest a double support waits past its end for the sole that will carry the next swing to be measured loaded [s]
-    max_double_support_extension: 0.0
+    max_double_support_extension: 0.04
     # take a recovery step when the estimated capture point leaves the support polygon by more than capture_margin (standing, or in double support)
     recovery_steps: true
     # how far the capture point may lie outside the support polygon (convex hull of both soles' corners) before a recovery step [m]

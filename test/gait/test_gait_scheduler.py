@@ -161,7 +161,7 @@ def test_double_support_waits_for_the_landed_sole_within_its_bound():
         # The left sole lands at 0.6 (nominal), bounces off from 0.62 to 0.74, then stays.
         return (not (0.3 <= t < 0.6 or 0.62 <= t < 0.74), not (0.74 <= t < 1.04))
 
-    sched = make()
+    sched = make(max_double_support_extension=0.0)
     times, flags = run(sched, 0.0, 1.2, command(vx=0.1), bounced)
     assert switch_times(times, flags, RIGHT)[:1] == [(0.7, 0.0)]  # lifts off regardless
     sched = make(max_double_support_extension=0.06)

@@ -8,7 +8,12 @@ rolled (loaded sole tilt from the floor p95 17°) and the robot fell at 3.5 s. L
 the height of the stance soles' floor plane at the foothold (``floor_time`` 0.2) the loaded
 soles stay within 4.9° (p95) and it turns on (docs/walking.md, "The sloped floor").
 
-Both runs are without the swing path (``swing_path_weight`` 0), the walk these figures
+A double support that waits for the landed sole (``gait.max_double_support_extension``,
+0.04 s since stop 15) keeps the soles flat at z = 0 as well (p95 3.2°, no fall; without
+the wait 16°, fell): a sole landing on its edge bounces off, and the other one no longer
+lifts while it is unloaded (docs/walking.md, "Touchdowns that bounce").
+
+The runs are without the swing path (``swing_path_weight`` 0), the walk these figures
 were measured on: with the path, this 5 s turn at z = 0 kept the loaded soles within 3.4°
 (p95) and did not fall (stop 11; not yet measured beyond it).
 """
@@ -51,6 +56,13 @@ def test_landing_on_the_floor_plane_keeps_the_soles_flat_on_the_slope():
     assert tilt_p95 < 8.0
 
 
-def test_landing_at_z_0_the_soles_roll_and_it_falls():
-    fell, tilt_p95 = turn(["mpc.floor_time=0", "mpc.swing_path_weight=0"])
+def test_landing_at_z_0_without_the_support_wait_the_soles_roll_and_it_falls():
+    fell, tilt_p95 = turn(["mpc.floor_time=0", "mpc.swing_path_weight=0",
+                           "gait.max_double_support_extension=0"])
     assert fell and tilt_p95 > 12.0
+
+
+def test_landing_at_z_0_with_the_support_wait_the_soles_stay_flat():
+    fell, tilt_p95 = turn(["mpc.floor_time=0", "mpc.swing_path_weight=0"])
+    assert not fell
+    assert tilt_p95 < 8.0

@@ -76,7 +76,7 @@ class GaitParams:
     late_descent_speed: float = param(0.05, "m/s", "downward speed reference of a sole "
                                       "swinging past its nominal end", 0.0, 1.0)
     max_double_support_extension: float = param(
-        0.0, "s", "longest a double support waits past its end for the sole that will "
+        0.04, "s", "longest a double support waits past its end for the sole that will "
         "carry the next swing to be measured loaded", 0.0, 0.5)
     recovery_steps: bool = param(True, "", "take a recovery step when the estimated "
                                  "capture point leaves the support polygon by more than "
