@@ -16,7 +16,9 @@ first ``/mpc/diagnostics``) and reads the bag (``run_figures.py``):
 
 One JSON line: per mode the figures of ``run_figures`` plus each node's CPU (% of one
 core, from /proc, from a third into the run) and their total; the RTF ratio of each
-mode to lockstep when it ran.
+mode to lockstep when it ran; and the host's speed before and after the runs
+(``host_speed.py``: a standing MPC tick in this process, ms), without which a wall-clock
+figure of this shared machine cannot be compared with another day's.
 
 Usage: ``python benchmarks/bench_loop_realtime.py [--scenario NAME] [--duration S]
 [--modes nodes wall lockstep ...]``; e.g. ``--scenario stand_60s``,
@@ -38,6 +40,7 @@ import time
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
+from host_speed import mpc_tick_ms
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -225,15 +228,18 @@ def main() -> None:
     scenario = SCENARIOS[opts.scenario]
     if opts.duration:
         scenario = dataclasses.replace(scenario, duration=opts.duration)
+    host = {"before": mpc_tick_ms()}
     with tempfile.TemporaryDirectory() as tmp:
         root = opts.keep or pathlib.Path(tmp)
         root.mkdir(parents=True, exist_ok=True)
         results = {mode: run(mode, scenario, root / mode, 120 + os.getpid() % 50 + i,
                              opts.timeout) for i, mode in enumerate(opts.modes)}
+    host["after"] = mpc_tick_ms()
     base = results.get("lockstep", {}).get("rtf")
     print(json.dumps({
         "benchmark": "loop_realtime", "scenario": scenario.name,
         "duration_s": scenario.duration, "load_average_1min": round(os.getloadavg()[0], 2),
+        "host_mpc_standing_tick_ms": host,
         **results, "rtf_ratio_to_lockstep": {m: round(r["rtf"] / base, 3)
                                              for m, r in results.items()
                                              if base and m != "lockstep" and "rtf" in r}}))
