@@ -188,10 +188,14 @@ def test_tf_rate_is_50_hz_of_sim_time(run):
 def test_bridge_streams_joint_states_tf_and_markers_to_a_client(run):
     seen = run["client"]
     assert "error" not in seen, seen.get("error")
+    # What each watched topic brought (messages, first and last arrival, monotonic s):
+    # a rare CI failure had no /tf at all while the other two streamed.
+    came = {t: (len(seen["receive_times"][t]), seen["receive_times"][t][:1],
+                seen["receive_times"][t][-1:]) for t in WATCHED}
     for topic in WATCHED:
         channel = seen["channels"][topic]
         assert (channel["encoding"], channel["schemaEncoding"]) == ("cdr", "ros2msg")
-        assert len(seen["messages"][topic]) >= 3, topic  # markers: 10 Hz of sim time
+        assert len(seen["messages"][topic]) >= 3, (topic, came)  # markers: 10 Hz sim
     assert len(seen["messages"]["/joint_states"][-1].position) == 25
     tf_frames = {t.child_frame_id for t in seen["messages"]["/tf"][-1].transforms}
     assert {"torso", "LTibia", "ground_truth/torso"} <= tf_frames
