@@ -49,6 +49,7 @@ from run_figures import run_figures
 
 from nao_bringup.stack_layout import STACK, TIMING_CONFIG
 from nao_locomotion.loop.scenarios import SCENARIOS
+from nao_locomotion.mpc import CentroidalMPC, MpcConfig
 from nao_ros_common import qos
 
 WORKSPACE = pathlib.Path(__file__).resolve().parent.parent
@@ -228,13 +229,14 @@ def main() -> None:
     scenario = SCENARIOS[opts.scenario]
     if opts.duration:
         scenario = dataclasses.replace(scenario, duration=opts.duration)
-    host = {"before": mpc_tick_ms()}
+    reference = CentroidalMPC(MpcConfig())  # built once: a start-up takes seconds
+    host = {"before": mpc_tick_ms(mpc=reference)}
     with tempfile.TemporaryDirectory() as tmp:
         root = opts.keep or pathlib.Path(tmp)
         root.mkdir(parents=True, exist_ok=True)
         results = {mode: run(mode, scenario, root / mode, 120 + os.getpid() % 50 + i,
                              opts.timeout) for i, mode in enumerate(opts.modes)}
-    host["after"] = mpc_tick_ms()
+    host["after"] = mpc_tick_ms(mpc=reference)
     base = results.get("lockstep", {}).get("rtf")
     print(json.dumps({
         "benchmark": "loop_realtime", "scenario": scenario.name,

@@ -25,8 +25,10 @@ WARM_UP = 5  #: first solves left out (a process's first ticks are slower)
 
 
 def mpc_tick_ms(ticks: int = 50, mpc: CentroidalMPC | None = None) -> dict[str, float]:
-    """Median and p95 wall time (ms) of ``ticks`` standing MPC ticks, one period apart."""
+    """Median and p95 wall time (ms) of ``ticks`` standing MPC ticks, one period apart
+    (on ``mpc``, reset first, or a new one of the shipped configuration)."""
     mpc = mpc or CentroidalMPC(MpcConfig())
+    mpc.reset()
     cfg = mpc.config
     q, v = mpc.standing_configuration(), np.zeros(mpc.robot.nv)
     times = []
