@@ -14,10 +14,13 @@ in real time on two cores. Two of its rough edges are handled here:
   it next wakes, so it is re-entered every ``SPIN_SLICE`` seconds to look at that future.
 
 ``NAO_ROS_EXECUTOR=single`` selects the ``SingleThreadedExecutor`` instead (debugging).
+``NAO_ROS_PROFILE=DIR`` profiles the spinning thread with ``cProfile`` and writes
+``DIR/<node>.prof`` at exit (``python -m pstats``): where a node's CPU goes.
 """
 
 from __future__ import annotations
 
+import cProfile
 import gc
 import os
 import signal
@@ -73,7 +76,23 @@ class StopRequest:
 
 
 def spin(node: Node) -> None:
-    """Spin ``node`` until SIGINT/SIGTERM or the context shuts down."""
+    """Spin ``node`` until SIGINT/SIGTERM or the context shuts down (profiled if
+    ``NAO_ROS_PROFILE`` names a directory)."""
+    directory = os.environ.get("NAO_ROS_PROFILE")
+    if not directory:
+        _spin(node)
+        return
+    profile = cProfile.Profile()
+    profile.enable()
+    try:
+        _spin(node)
+    finally:
+        profile.disable()
+        os.makedirs(directory, exist_ok=True)
+        profile.dump_stats(os.path.join(directory, f"{node.get_name()}.prof"))
+
+
+def _spin(node: Node) -> None:
     executor = make_executor()
     executor.add_node(node)
     stop = StopRequest()
