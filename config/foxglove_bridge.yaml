@@ -1,4 +1,4 @@
-# foxglove_bridge: parameters (schema in nao_mpc_ros/foxglove_bridge_node.py; units in comments).
+# foxglove_bridge: parameters (schema in nao_recording/foxglove_bridge_node.py; units in comments).
 foxglove_bridge:
   ros__parameters:
     address: "127.0.0.1"  # interface to listen on (0.0.0.0: every interface)

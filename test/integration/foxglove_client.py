@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import re
 import struct
 import sys
 import time
@@ -19,6 +20,10 @@ from mcap_ros2.decoder import DecoderFactory
 
 SUBPROTOCOLS = ["foxglove.sdk.v1", "foxglove.websocket.v1"]
 MESSAGE_DATA = 0x01
+#: The server's status text when it refuses a subscription to a channel it does not know.
+UNKNOWN_CHANNEL = re.compile(r"Unknown channel ID: (\d+)")
+RESUBSCRIBE_DELAY = 0.05  # s
+RESUBSCRIBE_ATTEMPTS = 3
 
 
 async def _session(url: str, topics: list[str], seconds: float, connect_timeout: float
@@ -33,8 +38,8 @@ async def _session(url: str, topics: list[str], seconds: float, connect_timeout:
                 raise
             await asyncio.sleep(0.2)
     result = {"server_info": None, "channels": {}, "messages": {t: [] for t in topics},
-              "receive_times": {t: [] for t in topics}}
-    decoders, subscribed = {}, {}
+              "receive_times": {t: [] for t in topics}, "events": []}
+    decoders, subscribed, requested, retries = {}, {}, {}, {}
     factory = DecoderFactory()
     async with ws:
         result["subprotocol"] = ws.subprotocol
@@ -50,7 +55,23 @@ async def _session(url: str, topics: list[str], seconds: float, connect_timeout:
                 msg = json.loads(frame)
                 if msg["op"] == "serverInfo":
                     result["server_info"] = msg
-                elif msg["op"] == "advertise":
+                elif msg["op"] in ("status", "unadvertise"):
+                    result["events"].append(msg)
+                refused = (UNKNOWN_CHANNEL.search(msg.get("message", ""))
+                           if msg["op"] == "status" else None)
+                channel_id = int(refused[1]) if refused else None
+                if channel_id in requested and retries.get(channel_id, 0) < RESUBSCRIBE_ATTEMPTS:
+                    # foxglove-sdk 0.30 can advertise a channel before it accepts
+                    # subscriptions to it: ask again, a little later.
+                    retries[channel_id] = retries.get(channel_id, 0) + 1
+                    result["events"].append({"op": "resubscribe", "channel": channel_id})
+                    await asyncio.sleep(RESUBSCRIBE_DELAY)
+                    await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+                        {"id": requested[channel_id], "channelId": channel_id}]}))
+                if msg["op"] == "advertise":
+                    result["events"].append(
+                        {"op": "advertise", "at": time.monotonic(),
+                         "channels": [(ch["id"], ch["topic"]) for ch in msg["channels"]]})
                     new = []
                     for ch in msg["channels"]:
                         result["channels"][ch["topic"]] = ch
@@ -60,6 +81,7 @@ async def _session(url: str, topics: list[str], seconds: float, connect_timeout:
                                             data=ch["schema"].encode())
                             decoders[ch["id"]] = factory.decoder_for(ch["encoding"], schema)
                             subscribed[len(subscribed) + 1] = ch["topic"]
+                            requested[ch["id"]] = len(subscribed)
                             new.append({"id": len(subscribed), "channelId": ch["id"]})
                     if new:
                         await ws.send(json.dumps({"op": "subscribe", "subscriptions": new}))
@@ -81,7 +103,9 @@ def watch(url: str, topics: list[str], seconds: float, connect_timeout: float = 
     """Connect, subscribe to ``topics`` once all are advertised, collect for ``seconds``.
 
     Returns server_info, channels (topic -> advertised channel), messages (topic ->
-    decoded messages) and receive_times (topic -> monotonic s).
+    decoded messages), receive_times (topic -> monotonic s) and events (the server's
+    status and unadvertise messages, each advertise's (channel id, topic) pairs, and the
+    subscriptions asked for again after the server refused them).
     """
     return asyncio.run(_session(url, topics, seconds, connect_timeout))
 

@@ -71,7 +71,10 @@ def run(tmp_path_factory):
         for _, channel, message, decoded in reader.iter_decoded_messages():
             messages.setdefault(channel.topic, []).append((message.log_time, decoded))
             channels[channel.topic] = channel
-    return {"messages": messages, "channels": channels, "client": seen}
+    bridge_log = [line for line in (result.stdout + result.stderr).splitlines()
+                  if "foxglove_bridge" in line]
+    return {"messages": messages, "channels": channels, "client": seen,
+            "bridge_log": bridge_log}
 
 
 def _matrix(t) -> pin.SE3:
@@ -188,14 +191,18 @@ def test_tf_rate_is_50_hz_of_sim_time(run):
 def test_bridge_streams_joint_states_tf_and_markers_to_a_client(run):
     seen = run["client"]
     assert "error" not in seen, seen.get("error")
-    # What each watched topic brought (messages, first and last arrival, monotonic s):
-    # a rare CI failure had no /tf at all while the other two streamed.
+    # What each watched topic brought (messages, first and last arrival, monotonic s), the
+    # server's status messages and the bridge's log. Rare runs had no /tf, or no
+    # /mpc/markers, at all: the SDK had refused the subscription to a channel it had just
+    # advertised ("unknown channel"); the client now asks again.
     came = {t: (len(seen["receive_times"][t]), seen["receive_times"][t][:1],
                 seen["receive_times"][t][-1:]) for t in WATCHED}
     for topic in WATCHED:
         channel = seen["channels"][topic]
         assert (channel["encoding"], channel["schemaEncoding"]) == ("cdr", "ros2msg")
-        assert len(seen["messages"][topic]) >= 3, (topic, came)  # markers: 10 Hz sim
+        # markers: 10 Hz sim
+        assert len(seen["messages"][topic]) >= 3, (
+            topic, came, seen["events"], run["bridge_log"][-20:])
     assert len(seen["messages"]["/joint_states"][-1].position) == 25
     tf_frames = {t.child_frame_id for t in seen["messages"]["/tf"][-1].transforms}
     assert {"torso", "LTibia", "ground_truth/torso"} <= tf_frames

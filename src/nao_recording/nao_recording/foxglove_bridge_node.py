@@ -11,7 +11,12 @@ A topic is read only while a client subscribes to it (transient-local topics suc
 ``/tf_static`` and ``/robot_description`` always, their last message is sent again to
 each new subscriber). Messages are drained on a wall-clock timer (``poll_period``) from
 raw subscriptions that do not wake the executor per message; log time = the DDS source
-timestamp (ns, wall clock).
+timestamp (ns, wall clock). At exit the node logs how many messages it forwarded per topic.
+
+foxglove-sdk 0.30 sends a new channel's advertisement to a connected client before it
+records the channel as advertised to that client: a client that answers at once can be
+refused ("unknown channel"), and it then has to subscribe again. Foxglove's app shows
+the error; the tests' client subscribes again.
 """
 
 from __future__ import annotations
@@ -101,6 +106,7 @@ class FoxgloveBridgeNode(Node):
         self._qos: dict[str, object] = {}
         self._classes: dict[str, type] = {}
         self._skipped: set[str] = set()
+        self._forwarded: dict[str, int] = {}
         self._wanted_by_clients = _Subscriptions()
         self._foxglove = foxglove.Context()
         self.server = foxglove.start_server(
@@ -135,6 +141,7 @@ class FoxgloveBridgeNode(Node):
                 topic, message_encoding="cdr", context=self._foxglove,
                 schema=foxglove.Schema(name=types[0], encoding="ros2msg", data=schema))
             self._classes[topic] = msg_class
+            self._forwarded[topic] = 0
             self._qos[topic] = subscription_qos(publishers, self.params["queue_depth"])
             if self._qos[topic].durability == DurabilityPolicy.TRANSIENT_LOCAL:
                 self._latched[topic] = None
@@ -159,8 +166,11 @@ class FoxgloveBridgeNode(Node):
                     self._latched[topic] = taken[-1][0]
             for data, info in taken:
                 channel.log(data, log_time=info.get("source_timestamp"))
+            self._forwarded[topic] += len(taken)
 
     def close(self) -> None:
+        counts = ", ".join(f"{t} {n}" for t, n in sorted(self._forwarded.items()))
+        self.get_logger().info(f"messages forwarded: {counts or 'none'}")
         self.server.stop()
         self._topics.close()
 
