@@ -16,11 +16,11 @@ from nao_locomotion.model import SOLE_FRAMES
 
 CONTACT_FORCE = 2.0  #: N of true normal force that make a sole loaded
 DURATION = 10.0  #: s of walking at 0.3 m/s (about 30 touchdowns)
-#: Measured on this walk (seed 0, 33 touchdowns): 2.3° median, 90 % below 5.7°, one at
-#: 16.8° (legs only: 2.2°, 4.9°, one at 11.5°: about one touchdown in 30 lands tilted, so
-#: the test bounds the 90th percentile, not the largest). With node 0's height correction
-#: limited to 0.05 m/s as before, ideal landed at 4.6° median (the sole off its height
-#: reference, landing early toe first; docs/mpc.md, "Flat landing").
+#: Measured on this walk (seed 0, stop 17's code): 32 touchdowns, 2.59° median, 90 % below
+#: 4.46°, the largest 5.7°; earlier code landed about one touchdown in 30 at 11-17°, so
+#: the test bounds the 90th percentile, not the largest. The same walk on ``ideal`` (no
+#: motor envelope, so faster swings that land early, toe first; docs/mpc.md, "Flat
+#: landing"): 41 touchdowns, 5.2° median, 7.24° at the 90th percentile.
 P90_TILT_DEG, MEDIAN_TILT_DEG = 7.0, 3.5
 
 
