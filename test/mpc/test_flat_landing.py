@@ -18,9 +18,8 @@ CONTACT_FORCE = 2.0  #: N of true normal force that make a sole loaded
 DURATION = 10.0  #: s of walking at 0.3 m/s (about 30 touchdowns)
 #: Measured on this walk (seed 0, stop 17's code): 32 touchdowns, 2.59° median, 90 % below
 #: 4.46°, the largest 5.7°; earlier code landed about one touchdown in 30 at 11-17°, so
-#: the test bounds the 90th percentile, not the largest. The same walk on ``ideal`` (no
-#: motor envelope, so faster swings that land early, toe first; docs/mpc.md, "Flat
-#: landing"): 41 touchdowns, 5.2° median, 7.24° at the 90th percentile.
+#: the test bounds the 90th percentile, not the largest. The same walk on ``ideal``: 41
+#: touchdowns, 5.2° median, 7.24° at the 90th percentile (docs/mpc.md, "Flat landing").
 P90_TILT_DEG, MEDIAN_TILT_DEG = 7.0, 3.5
 
 
