@@ -1,4 +1,5 @@
-"""A node sets the niceness of the thread that runs its callbacks."""
+"""A node sets the niceness, or the real-time policy, of the thread that runs its
+callbacks."""
 
 import os
 import threading
@@ -7,7 +8,7 @@ import pytest
 import rclpy
 from rclpy.node import Node
 
-from nao_ros_common.process_priority import apply_nice_adjustment
+from nao_ros_common.process_priority import apply_nice_adjustment, apply_realtime_priority
 
 
 @pytest.fixture
@@ -53,3 +54,20 @@ def test_a_negative_adjustment_is_applied_with_privileges(node):
 
     (base, lowered), after = in_thread(lower)
     assert lowered == after == base - 2
+
+
+def test_priority_zero_leaves_the_normal_scheduler(node):
+    (applied, policy), _ = in_thread(lambda: (apply_realtime_priority(node, 0),
+                                              os.sched_getscheduler(0)))
+    assert (applied, policy) == (False, os.SCHED_OTHER)
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="SCHED_FIFO needs root here")
+def test_a_realtime_priority_puts_the_calling_thread_only_under_sched_fifo(node):
+    def apply():
+        applied = apply_realtime_priority(node, 7)
+        return applied, os.sched_getscheduler(0), os.sched_getparam(0).sched_priority
+
+    (applied, policy, priority), _ = in_thread(apply)
+    assert (applied, policy, priority) == (True, os.SCHED_FIFO, 7)
+    assert os.sched_getscheduler(0) == os.SCHED_OTHER

@@ -64,7 +64,12 @@ from nao_ros_common.log_throttle import LogThrottle
 from nao_ros_common.message_checks import joint_state_problem, odometry_problem
 from nao_ros_common.parameters import declare_schema
 from nao_ros_common.polled_topics import PolledTopics
-from nao_ros_common.process_priority import NICE_ADJUSTMENT_DOC, apply_nice_adjustment
+from nao_ros_common.process_priority import (
+    NICE_ADJUSTMENT_DOC,
+    REALTIME_PRIORITY_DOC,
+    apply_nice_adjustment,
+    apply_realtime_priority,
+)
 from nao_ros_common.runner import run_node
 
 THROTTLE = 2.0
@@ -82,6 +87,7 @@ class MpcNodeParams:
         0.1, "s", "/mpc/predicted_com and /mpc/markers are published at most this often "
         "(clock in use; 0: every tick): building them costs about 3 ms of a tick", 0.0, 10.0)
     nice_adjustment: int = param(-10, *NICE_ADJUSTMENT_DOC)
+    realtime_priority: int = param(10, *REALTIME_PRIORITY_DOC)
 
 
 #: The tick's parameters, the node's own, then the MPC problem's.
@@ -96,6 +102,7 @@ class CentroidalMpcNode(Node):
         super().__init__("centroidal_mpc")
         self.params = p = declare_schema(self, NODE_SCHEMA)
         apply_nice_adjustment(self, p["nice_adjustment"])
+        apply_realtime_priority(self, p["realtime_priority"])
         config = build(MpcConfig, p)
         self.mpc = CentroidalMPC(config)
         self.tick = MpcTick(self.mpc, build(MpcTickParams, p))

@@ -10,6 +10,12 @@ started under ``nice -n 19`` keeps its nodes' order and stays below everything e
 node applies it to its main thread, which runs its callbacks (DDS's own threads keep
 theirs). A negative adjustment needs root or CAP_SYS_NICE: without, the node warns once
 and runs at the inherited niceness.
+
+The MPC's main thread can run under ``SCHED_FIFO`` instead (``realtime_priority`` > 0):
+the simulator's and the other nodes' wake-ups (hundreds a second, docs/realtime.md) then
+never preempt a solve. On the wall clock at 0.35 m/s it solved at a 7–17 ms median
+against 11–19 ms without (five A/B pairs). It needs root or CAP_SYS_NICE too (or an
+``rtprio`` limit): without, a warning and the niceness above.
 """
 
 from __future__ import annotations
@@ -22,6 +28,10 @@ from rclpy.node import Node
 NICE_ADJUSTMENT_DOC = ("", "added to the niceness the node inherits, as nice -n does (lower "
                        "runs first when the CPU is contended; negative needs root or "
                        "CAP_SYS_NICE, else a warning and the inherited one)", -39, 39)
+#: The ``realtime_priority`` parameter's (unit, description, range).
+REALTIME_PRIORITY_DOC = ("", "SCHED_FIFO priority of the node's main thread (1-99; 0: the "
+                         "normal scheduler at nice_adjustment). Needs root, CAP_SYS_NICE or "
+                         "an rtprio limit, else a warning and the normal scheduler", 0, 99)
 
 
 def apply_nice_adjustment(node: Node, adjustment: int) -> int:
@@ -40,3 +50,19 @@ def apply_nice_adjustment(node: Node, adjustment: int) -> int:
         return current
     node.get_logger().info(f"niceness {niceness} (was {current})")
     return niceness
+
+
+def apply_realtime_priority(node: Node, priority: int) -> bool:
+    """Run the calling thread under ``SCHED_FIFO`` at ``priority`` (0: leave it as it is);
+    returns whether it now runs so."""
+    if priority == 0:
+        return False
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
+    except PermissionError:
+        node.get_logger().warning(
+            f"SCHED_FIFO priority {priority} refused (needs root, CAP_SYS_NICE or an rtprio "
+            "limit): the normal scheduler, at the niceness set")
+        return False
+    node.get_logger().info(f"SCHED_FIFO priority {priority}")
+    return True
