@@ -5,10 +5,10 @@ A publisher (a child process per variant, the stack's DDS defaults:
 ``localhost_by_default``) sends the simulator's 25-joint JointState at 100 Hz for
 ``--seconds`` to ``k`` subscriber processes (a Python callback that drops the message,
 spun as the nodes are: ``nao_ros_common.runner.spin``). Per variant: wall µs of
-``publish()`` (median, p95), the publisher's CPU µs per message (``time.process_time``), and the
-subscribers' CPU (% of a core, summed, from /proc). The baseline, in the same process,
-is ``serialize_message`` of the same message: the part of a publish that is Python to
-CDR, whatever the transport.
+``publish()`` (median, p95), the publisher's CPU µs per message
+(``time.process_time``), and the subscribers' CPU (% of a core, summed, from /proc).
+The baseline, in the same process, is ``serialize_message`` of the same message: the
+part of a publish that is Python to CDR, whatever the transport.
 
 Variants: ``reliable`` / ``best_effort`` reader and writer QoS; ``sync`` / ``async``
 (``RMW_FASTRTPS_PUBLICATION_MODE``); ``--subscribers`` counts.
@@ -88,8 +88,8 @@ def _publisher(reliability: str, subscribers: int, seconds: float) -> dict:
             for _ in range(subscribers)]
     rclpy.init()
     node = rclpy.create_node("bench_pub")
-    pub = node.create_publisher(type(_message()), "/bench/joint_states", _qos(reliability))
     msg = _message()
+    pub = node.create_publisher(type(msg), "/bench/joint_states", _qos(reliability))
     deadline = time.monotonic() + 30.0
     while pub.get_subscription_count() < subscribers and time.monotonic() < deadline:
         time.sleep(0.1)

@@ -55,20 +55,22 @@ async def _session(url: str, topics: list[str], seconds: float, connect_timeout:
                 msg = json.loads(frame)
                 if msg["op"] == "serverInfo":
                     result["server_info"] = msg
-                elif msg["op"] in ("status", "unadvertise"):
+                elif msg["op"] == "unadvertise":
                     result["events"].append(msg)
-                refused = (UNKNOWN_CHANNEL.search(msg.get("message", ""))
-                           if msg["op"] == "status" else None)
-                channel_id = int(refused[1]) if refused else None
-                if channel_id in requested and retries.get(channel_id, 0) < RESUBSCRIBE_ATTEMPTS:
-                    # foxglove-sdk 0.30 can advertise a channel before it accepts
-                    # subscriptions to it: ask again, a little later.
-                    retries[channel_id] = retries.get(channel_id, 0) + 1
-                    result["events"].append({"op": "resubscribe", "channel": channel_id})
-                    await asyncio.sleep(RESUBSCRIBE_DELAY)
-                    await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
-                        {"id": requested[channel_id], "channelId": channel_id}]}))
-                if msg["op"] == "advertise":
+                elif msg["op"] == "status":
+                    result["events"].append(msg)
+                    refused = UNKNOWN_CHANNEL.search(msg.get("message", ""))
+                    channel_id = int(refused[1]) if refused else None
+                    if (channel_id in requested
+                            and retries.get(channel_id, 0) < RESUBSCRIBE_ATTEMPTS):
+                        # foxglove-sdk 0.30 can advertise a channel before it accepts
+                        # subscriptions to it: ask again, a little later.
+                        retries[channel_id] = retries.get(channel_id, 0) + 1
+                        result["events"].append({"op": "resubscribe", "channel": channel_id})
+                        await asyncio.sleep(RESUBSCRIBE_DELAY)
+                        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+                            {"id": requested[channel_id], "channelId": channel_id}]}))
+                elif msg["op"] == "advertise":
                     result["events"].append(
                         {"op": "advertise", "at": time.monotonic(),
                          "channels": [(ch["id"], ch["topic"]) for ch in msg["channels"]]})

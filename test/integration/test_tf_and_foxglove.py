@@ -200,7 +200,7 @@ def test_bridge_streams_joint_states_tf_and_markers_to_a_client(run):
     for topic in WATCHED:
         channel = seen["channels"][topic]
         assert (channel["encoding"], channel["schemaEncoding"]) == ("cdr", "ros2msg")
-        # markers: 10 Hz sim
+        # markers: 10 Hz of sim time
         assert len(seen["messages"][topic]) >= 3, (
             topic, came, seen["events"], run["bridge_log"][-20:])
     assert len(seen["messages"]["/joint_states"][-1].position) == 25

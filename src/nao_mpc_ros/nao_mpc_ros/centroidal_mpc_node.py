@@ -102,7 +102,6 @@ class CentroidalMpcNode(Node):
         super().__init__("centroidal_mpc")
         self.params = p = declare_schema(self, NODE_SCHEMA)
         apply_nice_adjustment(self, p["nice_adjustment"])
-        apply_realtime_priority(self, p["realtime_priority"])
         config = build(MpcConfig, p)
         self.mpc = CentroidalMPC(config)
         self.tick = MpcTick(self.mpc, build(MpcTickParams, p))
@@ -142,6 +141,9 @@ class CentroidalMpcNode(Node):
         self.get_logger().info(
             f"centroidal MPC ready: N={config.horizon_nodes}, dt={config.horizon_dt} s, "
             f"{len(config.joints)} joints, start-up {self.mpc.startup_time:.1f} s")
+        # Only the control loop runs at real-time priority: the seconds of start-up above
+        # would otherwise hold a core from every other process.
+        apply_realtime_priority(self, p["realtime_priority"])
 
     # ---- inputs ----------------------------------------------------------------------
     def _on_estimate(self, msg: Odometry) -> None:
