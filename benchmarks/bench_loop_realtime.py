@@ -8,8 +8,7 @@ first ``/mpc/diagnostics``) and reads the bag (``run_figures.py``):
   shipped YAMLs, ``use_sim_time`` for all but the simulator): what a user gets;
 * ``nodes_before``: the same with the previous defaults that cost the CPU — sensors at
   500 Hz, rclpy's SingleThreadedExecutor, the MPC's tick without its real-time iteration
-  split, every node at the same niceness and the normal scheduler — for a before/after
-  in one run;
+  split, every node at the same niceness — for a before/after in one run;
 * ``nodes_full_tick``: ``nodes`` with the MPC solving each tick whole after its estimate
   (``real_time_iteration:=false``);
 * ``wall``, ``bounded``, ``one_period``, ``lockstep``: through ``bringup`` with
@@ -66,8 +65,7 @@ NODE_MODES: dict[str, tuple[dict, dict]] = {
     "nodes": ({}, {}),
     "nodes_before": ({"NAO_ROS_EXECUTOR": "single"},
                      {"mujoco_sim": ["-p", "publish_rate:=500.0"],
-                      "centroidal_mpc": [*FULL_TICK, *EQUAL, "-p", "realtime_priority:=0"],
-                      "state_estimator": EQUAL,
+                      "centroidal_mpc": [*FULL_TICK, *EQUAL], "state_estimator": EQUAL,
                       "gait_scheduler": EQUAL, "recorder": EQUAL}),
     "nodes_full_tick": ({}, {"centroidal_mpc": FULL_TICK}),
 }

@@ -160,4 +160,4 @@ centroidal_mpc:
     # added to the niceness the node inherits, as nice -n does (lower runs first when the CPU is contended; negative needs root or CAP_SYS_NICE, else a warning and the inherited one)
     nice_adjustment: -10
     # SCHED_FIFO priority of the node's main thread (1-99; 0: the normal scheduler at nice_adjustment). Needs root, CAP_SYS_NICE or an rtprio limit, else a warning and the normal scheduler
-    realtime_priority: 10
+    realtime_priority: 0

@@ -87,7 +87,7 @@ class MpcNodeParams:
         0.1, "s", "/mpc/predicted_com and /mpc/markers are published at most this often "
         "(clock in use; 0: every tick): building them costs about 3 ms of a tick", 0.0, 10.0)
     nice_adjustment: int = param(-10, *NICE_ADJUSTMENT_DOC)
-    realtime_priority: int = param(10, *REALTIME_PRIORITY_DOC)
+    realtime_priority: int = param(0, *REALTIME_PRIORITY_DOC)
 
 
 #: The tick's parameters, the node's own, then the MPC problem's.

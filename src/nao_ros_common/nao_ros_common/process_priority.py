@@ -13,9 +13,9 @@ and runs at the inherited niceness.
 
 The MPC's main thread can run under ``SCHED_FIFO`` instead (``realtime_priority`` > 0):
 the simulator's and the other nodes' wake-ups (hundreds a second, docs/realtime.md) then
-never preempt a solve. On the wall clock at 0.35 m/s it solved at a 7–17 ms median
-against 11–19 ms without (five A/B pairs). It needs root or CAP_SYS_NICE too (or an
-``rtprio`` limit): without, a warning and the niceness above.
+never preempt a solve. It is off by default: on the wall clock it helped in a fast phase
+of this host and not in a slow one (docs/realtime.md). It needs root or CAP_SYS_NICE
+too (or an ``rtprio`` limit): without, a warning and the niceness above.
 """
 
 from __future__ import annotations
