@@ -42,6 +42,28 @@ def still():
     return FilteredCommand(zero, zero)
 
 
+def _walk_to_the_first_double_support(params: GaitParams):
+    """A scheduler walking 0.1 m/s forward, in the double support after its first swing
+    (left), the right sole next to swing; its command and the time (s)."""
+    sched = GaitScheduler(params)
+    walk = VelocityCommand(0.1, 0.0, 0.0)
+    cmd = FilteredCommand(walk, walk)
+    t = 0.0
+    while not (sched.current.kind == "double_support" and sched._steps_taken == 1):
+        sched.step(GaitObservation(cmd), t)
+        t = round(t + DT, 10)
+    assert sched._next_foot == RIGHT
+    return sched, cmd, t
+
+
+def _through_the_double_support(sched, cmd, t, xi, measured=(True, True)):
+    end = sched.current.end
+    while t < end + DT:
+        sched.step(GaitObservation(cmd, measured, balance(xi)), t)
+        t = round(t + DT, 10)
+    return end
+
+
 def test_capture_point_is_the_com_plus_its_velocity_over_omega():
     xi = capture_point(np.array([0.01, 0.0, COM_HEIGHT]), np.array([0.3, -0.1, 0.0]))
     assert xi == pytest.approx([0.01 + 0.3 / OMEGA, -0.1 / OMEGA], abs=1e-12)
@@ -101,17 +123,9 @@ def test_no_recovery_step_when_switched_off():
 
 
 def test_walking_a_recovery_step_cuts_the_double_support_after_a_touchdown():
-    params = GaitParams(recovery_double_support=0.04)
-    sched = GaitScheduler(params)
-    walk = VelocityCommand(0.1, 0.0, 0.0)
-    cmd = FilteredCommand(walk, walk)
-    t = 0.0
-    # Walk until the first double support after a swing (the left sole swung first).
-    while not (sched.current.kind == "double_support" and sched._steps_taken == 1):
-        sched.step(GaitObservation(cmd), t)
-        t = round(t + DT, 10)
+    sched, cmd, t = _walk_to_the_first_double_support(
+        GaitParams(recovery_double_support=0.04))
     touchdown = sched.current.start
-    assert sched._next_foot == RIGHT
     # Pushed to the left: the left sole, which just landed, steps again, 40 ms after.
     sched.step(GaitObservation(cmd, None, balance([0.0, 0.13])), t)
     assert sched.recovery_steps == 1
@@ -130,3 +144,40 @@ def test_no_step_with_a_sole_whose_partner_is_off_the_floor():
     assert sched.recovery_steps == 0
     sched.step(GaitObservation(still(), (True, True), balance([0.0, 0.13])), 1.02)
     assert sched.recovery_steps == 1 and sched.current.swing_foot == LEFT
+
+
+def test_lift_off_swings_the_sole_the_robot_is_not_over():
+    # The capture point over the right sole, 5.55 cm outside the left one: lifting the
+    # right sole would tip the robot towards it, so the left sole steps again.
+    sched, cmd, t = _walk_to_the_first_double_support(GaitParams(lift_off_margin=0.04))
+    end = _through_the_double_support(sched, cmd, t, [0.03, -0.05])
+    assert sched.current.kind == "swing" and sched.current.swing_foot == LEFT
+    assert sched.current.recovery and sched.current.start == pytest.approx(end)
+    assert sched.recovery_steps == 1
+    # The walk alternates from there.
+    phases = sched.phases(sched.current.end + 0.1)
+    assert phases[2].kind == "swing" and phases[2].swing_foot == RIGHT
+
+
+def test_lift_off_within_the_margin_keeps_the_alternation():
+    # 3 cm outside the left sole (within 4 cm): the right sole swings as planned.
+    sched, cmd, t = _walk_to_the_first_double_support(GaitParams(lift_off_margin=0.04))
+    _through_the_double_support(sched, cmd, t, [0.03, -0.0245])
+    assert sched.current.kind == "swing" and sched.current.swing_foot == RIGHT
+    assert not sched.current.recovery and sched.recovery_steps == 0
+
+
+def test_lift_off_does_not_swap_onto_a_sole_measured_off_the_floor():
+    # The right sole measured unloaded: it cannot carry the robot, so no swap (the
+    # double support waits for the left sole, then the right swings).
+    sched, cmd, t = _walk_to_the_first_double_support(GaitParams(lift_off_margin=0.04))
+    end = _through_the_double_support(sched, cmd, t, [0.03, -0.05], measured=(True, False))
+    assert sched.recovery_steps == 0
+    assert sched.current.kind == "swing" and sched.current.swing_foot == RIGHT
+    assert sched.current.start == pytest.approx(end)
+
+
+def test_lift_off_rule_is_part_of_the_recovery_steps():
+    sched, cmd, t = _walk_to_the_first_double_support(GaitParams(recovery_steps=False))
+    _through_the_double_support(sched, cmd, t, [0.03, -0.05])
+    assert sched.current.swing_foot == RIGHT and sched.recovery_steps == 0

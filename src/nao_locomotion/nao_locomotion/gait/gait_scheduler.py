@@ -21,6 +21,12 @@ at ``late_descent_speed``, for at most ``max_swing_extension``; a double support
 landed sole is measured unloaded when it should end (it struck and bounced off) waits for
 it, for at most ``max_double_support_extension``, before the other sole lifts.
 
+Lift-off follows the capture point (``recovery_steps``): a walking double support that
+ends with the estimated capture point more than ``lift_off_margin`` outside the sole that
+would carry the next swing, and nearer the other sole, swings the other sole instead
+(the one the robot is not over: lifting the loaded one would tip the robot towards a sole
+still in the air for a whole swing). The walk alternates from there.
+
 Recovery steps (``recovery_steps``): standing or in double support, an estimated capture
 point more than ``capture_margin`` outside the polygon of both soles
 (:mod:`~nao_locomotion.gait.capture_step`) ends the phase now, or
@@ -37,7 +43,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from nao_locomotion.gait.capture_step import BalanceObservation, assess
+from nao_locomotion.gait.capture_step import (
+    BalanceObservation,
+    assess,
+    capture_point,
+    convex_hull,
+    outside_distance,
+)
 from nao_locomotion.gait.command_filter import FilteredCommand
 from nao_locomotion.gait.contact_schedule import LEFT, RIGHT, ContactSchedule
 from nao_locomotion.gait.swing_profile import SwingProfile
@@ -87,6 +99,10 @@ class GaitParams:
     recovery_double_support: float = param(0.05, "s", "least double support after a "
                                            "touchdown before a recovery swing lifts off",
                                            0.0, 1.0)
+    lift_off_margin: float = param(0.04, "m", "how far the capture point may lie outside "
+                                   "the next stance sole's polygon when a walking double "
+                                   "support ends; beyond it, and nearer the other sole, "
+                                   "the other sole swings", 0.0, 1.0)
     horizon_nodes: int = same_param(StackTiming, "horizon_nodes")
     horizon_dt: float = same_param(StackTiming, "horizon_dt")
 
@@ -160,12 +176,14 @@ class GaitScheduler:
         if self._t_last is not None and t < self._t_last:
             self.reset()
         self._t_last = t
-        self._advance(t, observation.measured_contact)
+        measured = observation.measured_contact
+        balance = observation.balance if self.params.recovery_steps else None
+        self._advance(t, measured, balance)
         self._update_mode(observation.command, t)
-        self._advance(t, observation.measured_contact)
-        if observation.balance is not None and self.params.recovery_steps:
-            self._recover(observation.balance, observation.measured_contact, t)
-            self._advance(t, observation.measured_contact)
+        self._advance(t, measured, balance)
+        if balance is not None:
+            self._recover(balance, measured, t)
+            self._advance(t, measured, balance)
         return self._sample(t)
 
     def touchdown(self, foot: int, t: float) -> bool:
@@ -262,8 +280,9 @@ class GaitScheduler:
                 return RIGHT
         return LEFT
 
-    def _advance(self, t: float, measured: tuple[bool, bool] | None) -> None:
-        """Move past every phase that ended by ``t``; apply touchdown rules."""
+    def _advance(self, t: float, measured: tuple[bool, bool] | None,
+                 balance: BalanceObservation | None = None) -> None:
+        """Move past every phase that ended by ``t``; apply touchdown and lift-off rules."""
         while True:
             cur = self.current
             extension = self.params.max_swing_extension
@@ -274,6 +293,8 @@ class GaitScheduler:
                     self.current = replace(cur, end=cur.nominal_end + extension,
                                            extended=True)
                     continue
+            if balance is not None:
+                self._choose_lift_off(t, balance, measured)
             if self._wait_for_support(t, measured):
                 continue
             if t + _EPS < self.current.end:
@@ -288,13 +309,36 @@ class GaitScheduler:
             if ended is self._cut and self.current.kind == "swing":
                 self.current = replace(self.current, recovery=True)
 
+    def _swing_next(self) -> bool:
+        """Whether the double support in progress ends in a swing."""
+        return self.mode != "stopping" or self._closing_left > 0
+
+    def _choose_lift_off(self, t: float, balance: BalanceObservation,
+                         measured: tuple[bool, bool] | None) -> None:
+        """At the end of a walking double support, swing the other sole when the capture
+        point lies beyond ``lift_off_margin`` outside the next stance sole and nearer the
+        other one, unless that one is measured off the floor."""
+        cur = self.current
+        if (cur.kind != "double_support" or cur is self._cut or t + _EPS < cur.end
+                or not self._swing_next()):
+            return
+        swing, stance = self._next_foot, 1 - self._next_foot
+        if measured is not None and not measured[swing]:
+            return
+        xi = capture_point(balance.com, balance.com_velocity)
+        off = outside_distance(xi, convex_hull(balance.sole_corners[stance]))
+        if off > self.params.lift_off_margin and outside_distance(
+                xi, convex_hull(balance.sole_corners[swing])) < off:
+            self._next_foot = stance
+            self.recovery_steps += 1
+            self.current = self._cut = replace(cur)
+
     def _wait_for_support(self, t: float, measured: tuple[bool, bool] | None) -> bool:
         """Extend a walking double support whose next stance sole is measured unloaded at
         its end, or end an extended one once that sole is loaded; True when it did."""
         cur, wait = self.current, self.params.max_double_support_extension
-        swing_next = self.mode != "stopping" or self._closing_left > 0
         if (cur.kind != "double_support" or measured is None or cur is self._cut
-                or not swing_next or wait <= 0.0):
+                or not self._swing_next() or wait <= 0.0):
             return False
         loaded = measured[1 - self._next_foot]
         if cur.extended and loaded and t + _EPS < cur.end:
