@@ -89,6 +89,12 @@ centroidal_mpc:
     stance_width: 0.1
     # capture-point feedback gain of the foothold (1 = full) [dimensionless]
     capture_gain: 1.0
+    # share of the CoM's offset from its reference (less its slow mean) that moves the foothold, with capture_gain's velocity part the measured capture point's lead (0 = velocity part only) [dimensionless]
+    capture_position_gain: 1.0
+    # time constant of the mean of the CoM's offset from its reference that the foothold's position part leaves out (a walk's steady lag; 0: none) [s]
+    capture_position_mean_time: 1.0
+    # lateral band of the foothold's position part per m/s of sideways command, within which it does not act (a sideways walk's sway) [s]
+    capture_position_sway_time: 0.2
     # share of the capture-point error's growth e (e^{ω t_td} - 1) until the next touchdown added to its foothold (0 = off, 1 = the linear pendulum's) [dimensionless]
     capture_growth_gain: 1.0
     # per heading axis, the part of the capture-point error (from its mean) that does not grow the foothold: unpushed sway and noise [m]

@@ -136,6 +136,16 @@ class MpcConfig:
                                 0.0, 0.3)
     capture_gain: float = param(1.0, ONE, "capture-point feedback gain of the foothold (1 = full)",
                                 0.0, 3.0)
+    capture_position_gain: float = param(
+        1.0, ONE, "share of the CoM's offset from its reference (less its slow mean) that "
+        "moves the foothold, with capture_gain's velocity part the measured capture "
+        "point's lead (0 = velocity part only)", 0.0, 3.0)
+    capture_position_mean_time: float = param(
+        1.0, "s", "time constant of the mean of the CoM's offset from its reference that "
+        "the foothold's position part leaves out (a walk's steady lag; 0: none)", 0.0, 10.0)
+    capture_position_sway_time: float = param(
+        0.2, "s", "lateral band of the foothold's position part per m/s of sideways "
+        "command, within which it does not act (a sideways walk's sway)", 0.0, 2.0)
     capture_growth_gain: float = param(1.0, ONE, "share of the capture-point error's growth "
                                        "e (e^{ω t_td} - 1) until the next touchdown added to "
                                        "its foothold (0 = off, 1 = the linear pendulum's)",

@@ -111,7 +111,9 @@ class CentroidalMPC:
         return ReferenceGenerator(
             self.ocp.mass, yaw_inertia, float(q_nominal[2]), offsets, corner_centre,
             toe_length=float(outline[:, 0].max()), foothold_window=cfg.foothold_window,
-            capture_gain=cfg.capture_gain, slack=cfg.com_reference_slack,
+            capture_gain=cfg.capture_gain, capture_position_gain=cfg.capture_position_gain,
+            position_mean_time=cfg.capture_position_mean_time,
+            position_sway_time=cfg.capture_position_sway_time, slack=cfg.com_reference_slack,
             yaw_slack=cfg.yaw_reference_slack, relax_time=cfg.com_relax_time,
             max_step_length=cfg.max_step_length, min_width_fraction=cfg.min_width_fraction,
             max_extra_width=cfg.max_extra_width, max_foot_yaw=cfg.max_foot_yaw,

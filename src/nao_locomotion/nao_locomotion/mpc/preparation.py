@@ -111,4 +111,4 @@ class Preparation:
 def copy_reference_state(state: ReferenceState | None) -> ReferenceState | None:
     return None if state is None else ReferenceState(
         state.com_xy.copy(), state.yaw, state.t, state.capture.copy(),
-        None if state.floor is None else state.floor.copy())
+        None if state.floor is None else state.floor.copy(), state.offset_mean.copy())

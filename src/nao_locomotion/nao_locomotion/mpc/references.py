@@ -40,6 +40,7 @@ import numpy as np
 
 from nao_locomotion.gait.contact_schedule import ContactSchedule
 from nao_locomotion.mpc.capture_growth import CaptureGrowth, GrowthMemory, capture_error
+from nao_locomotion.mpc.capture_lead import position_lead
 from nao_locomotion.mpc.dynamics import GRAVITY
 from nao_locomotion.mpc.floor_plane import FloorPlane, follow_floor
 from nao_locomotion.mpc.heading_frame import rot_z, wrap_angle
@@ -87,6 +88,8 @@ class ReferenceState:
     t: float
     capture: GrowthMemory = field(default_factory=GrowthMemory)
     floor: FloorPlane | None = None
+    #: the slow mean of the CoM's offset from ``com_xy`` (m, heading frame)
+    offset_mean: np.ndarray = field(default_factory=lambda: np.zeros(2))
 
 
 @dataclass
@@ -111,6 +114,11 @@ class ReferenceGenerator:
             ``max_step_length``, ``min_width_fraction``, ``max_extra_width``,
             ``max_foot_yaw``, ``swing_z_gain``, ``swing_tilt_gain``,
             ``node0_height_correction``, ``node0_tilt_correction``, ``side_step_lead``.
+        capture_position_gain, position_mean_time (s), position_sway_time (s): the
+            MpcConfig ``capture_position_gain``, ``capture_position_mean_time``,
+            ``capture_position_sway_time`` (the foothold's share of the CoM's offset from
+            its reference, :func:`~nao_locomotion.mpc.capture_lead.position_lead`; 0:
+            velocity part only).
         growth: the foothold's capture-point growth term (None: none).
         floor_time: time constant (s) of the floor plane the swing soles land on (the
             MpcConfig ``floor_time``; 0: a level floor at z = 0).
@@ -137,6 +145,9 @@ class ReferenceGenerator:
     min_width_fraction: float
     max_extra_width: float
     max_foot_yaw: float
+    capture_position_gain: float = 0.0
+    position_mean_time: float = 1.0
+    position_sway_time: float = 0.2
     z_gain: float = 0.0
     tilt_gain: float = 0.0
     node0_height: float = np.inf
@@ -221,6 +232,10 @@ class ReferenceGenerator:
         p[:, P_FORCE_Z] = schedule.contact * (self.mass * G / (4.0 * n_stance))[:, None]
         omega = np.sqrt(G / max(float(com[2]), MIN_COM_HEIGHT))
         capture = self.capture_gain * (com_velocity[:2] - v_world[0]) / omega
+        lead, st.offset_mean = position_lead(com[:2] - st.com_xy, st.offset_mean, st.yaw,
+                                             elapsed, self.position_mean_time,
+                                             self.position_sway_time * abs(vy))
+        capture = capture + self.capture_position_gain * lead
         deviation = np.zeros(2)
         if self.growth is not None:
             error = capture_error(com[:2], com_velocity[:2], st.com_xy, v_world[0], omega)
