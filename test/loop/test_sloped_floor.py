@@ -13,6 +13,11 @@ A double support that waits for the landed sole (``gait.max_double_support_exten
 the wait 16°, fell): a sole landing on its edge bounces off, and the other one no longer
 lifts while it is unloaded (docs/walking.md, "Touchdowns that bounce").
 
+The foothold's capture-point position part (``capture_position_gain``, stop 18) rescues
+that turn too: without the wait, at z = 0, it turns on with the loaded soles within 6.9°
+(p95). The run without the wait therefore leaves the position part out, to show the
+rolling the wait removes.
+
 The runs are without the swing path (``swing_path_weight`` 0), the walk these figures
 were measured on: with the path, this 5 s turn at z = 0 kept the loaded soles within 3.4°
 (p95) and did not fall (stop 11; not yet measured beyond it).
@@ -58,7 +63,7 @@ def test_landing_on_the_floor_plane_keeps_the_soles_flat_on_the_slope():
 
 def test_landing_at_z_0_without_the_support_wait_the_soles_roll_and_it_falls():
     fell, tilt_p95 = turn(["mpc.floor_time=0", "mpc.swing_path_weight=0",
-                           "gait.max_double_support_extension=0"])
+                           "gait.max_double_support_extension=0", "mpc.capture_position_gain=0"])
     assert fell and tilt_p95 > 12.0
 
 

@@ -8,6 +8,13 @@ and the walk made 0.90 of the command. With the path they land 6.5 mm short (2 m
 without its lift, which costs some reach but keeps the toe off the floor) and it makes
 0.94 (docs/walking.md, "The swing sole's path").
 
+Both walks leave out the foothold's capture-point position part
+(``capture_position_gain`` 0), so that the landing measures the path. With it (the default
+since stop 18) the foothold itself moves in the last ticks of a swing, with the CoM's
+offset from its reference, and the soles land 13 mm short of the foothold planned two
+ticks before touchdown (15 mm without the path); the walk makes 0.94 of the command as
+before.
+
 The shortfall of a touchdown is measured along the true heading: the foothold the MPC
 planned two ticks before it (in the estimate's world, moved by the estimate's base
 offset from the truth) less where the sole stands, true, three ticks after it.
@@ -47,7 +54,9 @@ def landing_shortfall(records) -> float:
 def walks():
     scenario = SCENARIOS["walk_fwd_0.35"].shortened(DURATION)
     return {name: run_scenario(scenario, loop_params(settings, "nao"))
-            for name, settings in (("path", []), ("no path", ["mpc.swing_path_weight=0"]))}
+            for name, settings in (("path", ["mpc.capture_position_gain=0"]),
+                                   ("no path", ["mpc.capture_position_gain=0",
+                                                "mpc.swing_path_weight=0"]))}
 
 
 def test_with_the_path_the_soles_land_near_their_footholds(walks):
