@@ -53,7 +53,7 @@ gait_scheduler:
     capture_margin: 0.0
     # least double support after a touchdown before a recovery swing lifts off [s]
     recovery_double_support: 0.05
-    # how far the capture point may lie outside the next stance sole's polygon when a walking double support ends; beyond it, and nearer the other sole, the other sole swings (unpushed walks: at most 2.8 cm, docs/walking.md "Lift-off follows the capture point") [m]
+    # how far the capture point may lie outside the next stance sole's polygon when a walking double support ends; beyond it, and nearer the other sole, the other sole swings [m]
     lift_off_margin: 0.04
     # end swings early/late from /state_estimate/contacts
     use_measured_contact: true
