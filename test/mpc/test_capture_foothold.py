@@ -77,19 +77,16 @@ def test_walking_sideways_the_sway_band_holds_the_lateral_part():
     # sideways; 3 cm left (2.8 cm from the reference) moves the foothold by the 0.8 cm
     # beyond the band; 3 cm right, where the 3 cm slack holds the reference, by 1 cm. The
     # forward part is not banded.
-    def lead(offset):
-        ref = references(0.0, 1.0, sway_time=0.2)
+    def foothold(position_gain, offset):
+        ref = references(0.0, position_gain, sway_time=0.2)
         ref.stage_references(0.0, schedule(0.0, SWING_NODES), (0.0, 0.1, 0.0),
                              np.r_[0.0, 0.0, HEIGHT], np.zeros(3), 0.0, SOLES)
         ref.stage_references(DT, schedule(DT, SWING_NODES - 1), (0.0, 0.1, 0.0),
                              np.r_[offset, HEIGHT], np.zeros(3), 0.0, SOLES)
-        moved = ref.footholds[0, :2].copy()
-        still = references(0.0, 0.0, sway_time=0.2)
-        still.stage_references(0.0, schedule(0.0, SWING_NODES), (0.0, 0.1, 0.0),
-                               np.r_[0.0, 0.0, HEIGHT], np.zeros(3), 0.0, SOLES)
-        still.stage_references(DT, schedule(DT, SWING_NODES - 1), (0.0, 0.1, 0.0),
-                               np.r_[offset, HEIGHT], np.zeros(3), 0.0, SOLES)
-        return moved - still.footholds[0, :2]
+        return ref.footholds[0, :2].copy()
+
+    def lead(offset):
+        return foothold(1.0, offset) - foothold(0.0, offset)
 
     assert lead([0.01, 0.015]) == pytest.approx([0.01, 0.0], abs=1e-9)
     assert lead([0.0, 0.03]) == pytest.approx([0.0, 0.008], abs=1e-9)
