@@ -179,17 +179,24 @@ def test_the_next_tick_is_prepared_after_a_plan_when_the_tick_splits(mpc, split)
     assert not tick.step(_inputs(mpc, T + 0.06), T + 0.06).result.extras["prepared"]
 
 
-def test_a_preparation_that_would_end_after_the_next_estimate_is_skipped(mpc):
+def test_a_preparation_is_skipped_when_it_would_hold_the_next_estimate_back_too_long(mpc):
     tick = MpcTick(mpc)
-    tick.step(_inputs(mpc), T)
+    first = tick.step(_inputs(mpc), T).result
+    assert tick.preparation.whole_tick == first.solve_time, "the whole tick is measured"
     took = tick.prepare_next(time_left=1.0)
-    assert took > 0.0
-    tick.step(_inputs(mpc, T + 0.02), T + 0.02)
-    # The running estimate starts at the first preparation's time.
-    assert tick.prepare_next(time_left=0.5 * took) == 0.0
+    assert took > 0.0 and tick.preparation.preparation == took
+    second = tick.step(_inputs(mpc, T + 0.02), T + 0.02).result
+    assert second.extras["prepared"]
+    assert tick.preparation.prepared_feedback == second.solve_time
+    # Set the estimates: a whole tick 5 ms longer than a prepared one.
+    tick.preparation.whole_tick = tick.preparation.prepared_feedback + 0.005
+    # Overrunning by 6 ms loses more than it saves: skipped, the next tick solved whole.
+    assert tick.prepare_next(time_left=took - 0.006) == 0.0
     assert tick.stats["preparations_skipped"] == 1
     assert not tick.step(_inputs(mpc, T + 0.04), T + 0.04).result.extras["prepared"]
-    assert tick.prepare_next(time_left=1.0) > 0.0
+    # Overrunning by 4 ms saves 1 ms: prepared.
+    tick.preparation.whole_tick = tick.preparation.prepared_feedback + 0.005
+    assert tick.prepare_next(time_left=tick.preparation.preparation - 0.004) > 0.0
     assert tick.step(_inputs(mpc, T + 0.06), T + 0.06).result.extras["prepared"]
 
 

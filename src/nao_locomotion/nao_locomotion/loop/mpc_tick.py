@@ -37,6 +37,7 @@ from nao_locomotion.loop.latency_compensation import (
     constant_velocity,
 )
 from nao_locomotion.loop.mpc_observation import mpc_observation
+from nao_locomotion.loop.preparation_choice import PreparationChoice
 from nao_locomotion.loop.tick_io import Level, Posture, TickInputs, TickOutcome
 from nao_locomotion.model import MOTOR_JOINTS
 from nao_locomotion.model.standing_wrench import even_sole_wrenches
@@ -82,8 +83,6 @@ MAX_LAG = 0.04
 #: Steps of the compensated latency (s): held within them, consecutive plans start one
 #: period apart, as the MPC's preparation of the next tick assumes.
 LATENCY_RESOLUTION = 0.002
-#: Weight of the newest preparation in the running estimate of how long one takes.
-PREPARATION_SMOOTHING = 0.1
 #: Standing ticks solved before the first real one: a process's first solves are several
 #: times slower, and in real time a slow first tick leaves the robot on a stale plan.
 WARM_UP_TICKS = 5
@@ -119,6 +118,7 @@ class MpcTick:
         self.standing = Posture({n: float(standing[self.robot.q_index[n]]) for n in MOTOR_JOINTS},
                                 even_sole_wrenches(self.robot, standing))
         self.compensator = LatencyCompensator(mpc.model)
+        self.preparation = PreparationChoice()
         self.latency = LatencyEstimate(window=50, quantile=0.75, max_latency=MAX_LAG,
                                        resolution=LATENCY_RESOLUTION)
         self._warm_up(standing)
@@ -131,7 +131,7 @@ class MpcTick:
         self.latency.reset()
         self.fallen = False
         self._next_plan: float | None = None
-        self._preparation_time = 0.0  # s (wall), running estimate
+        self.preparation.reset()
         self.stats = {"ticks": 0, "failures": 0, "overruns": 0, "safe_stance": 0,
                       "no_command": 0, "late_ticks": 0, "preparations_skipped": 0}
 
@@ -179,6 +179,8 @@ class MpcTick:
         result = self.mpc.step(Observation(q, v), t_plan, schedule, command)
         self._next_plan = t_plan + p.control_period
         if result.ok:
+            self.preparation.record_tick(result.solve_time,
+                                         bool(result.extras.get("prepared", False)))
             self.compensator.commit(result, t_plan)
         self.stats["ticks"] += 1
         self.stats["failures"] += not result.ok
@@ -192,19 +194,18 @@ class MpcTick:
     def prepare_next(self, time_left: float | None = None) -> float:
         """Prepare the MPC's next tick (``CentroidalMPC.prepare``), one period after the
         last plan; call it once that plan is sent. ``time_left``: wall time (s) until the
-        next estimate is due; a preparation that would not end by then (as long as the
-        recent ones took) is skipped, so that a late tick does not make the next one late
-        too (``stats["preparations_skipped"]``). Returns the wall time it took (s)."""
+        next estimate is due; a preparation is skipped when, as long as the recent ones
+        took, it would hold that estimate back longer than it saves the tick
+        (:mod:`~nao_locomotion.loop.preparation_choice`; ``stats["preparations_skipped"]``).
+        Returns the wall time it took (s)."""
         t, self._next_plan = self._next_plan, None
         if t is None or not self.params.real_time_iteration:
             return 0.0
-        if time_left is not None and self._preparation_time > time_left:
+        if not self.preparation.choose(time_left):
             self.stats["preparations_skipped"] += 1
             return 0.0
         took = self.mpc.prepare(t)
-        if took > 0.0:
-            weight = PREPARATION_SMOOTHING if self._preparation_time > 0.0 else 1.0
-            self._preparation_time += weight * (took - self._preparation_time)
+        self.preparation.record_preparation(took)
         return took
 
     def record_latency(self, latency: float) -> bool:
