@@ -46,6 +46,7 @@ from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
 from nao_locomotion.loop.clock_lag import ClockLag
+from nao_locomotion.loop.estimate_cadence import EstimateCadence
 from nao_locomotion.loop.mpc_tick import MpcTick, MpcTickParams
 from nao_locomotion.loop.tick_io import BaseEstimate, JointSample, Level, TickInputs, TickOutcome
 from nao_locomotion.model import CORNER_FRAMES, MOTOR_JOINTS, SOLE_FRAMES
@@ -116,6 +117,7 @@ class CentroidalMpcNode(Node):
         self._pending: tuple[float, float] | None = None  # (tick time, wall time seen)
         self._next_tick = -np.inf
         self.clock_lag = ClockLag()
+        self.cadence = EstimateCadence()
         self._warn = LogThrottle(self.get_logger().warning, THROTTLE)
         self._plan_message = PlanMessage()
         self._visualized = -np.inf
@@ -154,6 +156,7 @@ class CentroidalMpcNode(Node):
         t = stamp_to_seconds(msg.header.stamp)
         self._estimate = BaseEstimate(t, *odometry_arrays(msg))
         self._estimate_received = time.monotonic()
+        self.cadence.arrived(t, self._estimate_received)
         if t + EPS >= self._next_tick:
             period = self.params["control_period"]
             self._next_tick = (np.floor(t / period + EPS) + 1.0) * period
@@ -228,8 +231,11 @@ class CentroidalMpcNode(Node):
             self.get_logger().error("estimated tilt beyond fall_tilt: fallen; holding the "
                                     "measured posture")
         self._publish(outcome, seen)
-        # While the next estimate is still to come: due a period after this one arrived.
-        self.tick.prepare_next(self.tick.params.control_period - (time.monotonic() - seen))
+        # While the next estimate is still to come: due a period after this one arrived,
+        # which is earlier than a period after it was seen when the node was busy then.
+        period = self.tick.params.control_period
+        due = self.cadence.due(t + period, self.clock_lag.rate)
+        self.tick.prepare_next((seen + period if due is None else due) - time.monotonic())
 
     # ---- outputs ---------------------------------------------------------------------
     def _publish(self, outcome: TickOutcome, seen: float | None) -> None:
